@@ -1,0 +1,218 @@
+"""Canonical "dizzy CSV" logs (DESIGN.md), as the OpenLog would hold them.
+
+Optional ``# key: value`` lines, then a header row, then numeric rows. Columns: ``t`` (s,
+strictly increasing), ``gx gy gz``, ``ax ay az``, optional ``mx my mz`` (empty cells where
+there is no new reading), optional onboard estimate ``r0..r8``, optional truth
+``true_r0..true_r8``. Unknown columns are kept in ``ImuLog.extra``.
+
+Header keys understood: ``gyro_units`` (rad/s | deg/s), ``accel_units`` (g | m/s^2),
+``frame``, ``source``, ``rate_hz``; every key is kept in ``ImuLog.meta``.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+import math
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+import pandas as pd
+
+from estimator.errors import LogFormatError
+from estimator.log import RMAT_NAMES, SENSOR_COLUMNS, TRUE_RMAT_NAMES, ImuLog, check_time
+
+G0 = 9.80665  # m/s^2 per g
+REQUIRED = ("t", *SENSOR_COLUMNS["gyro"], *SENSOR_COLUMNS["accel"])
+KNOWN_GROUPS = (SENSOR_COLUMNS["mag"], RMAT_NAMES, TRUE_RMAT_NAMES)
+GYRO_SCALE = {"rad/s": 1.0, "deg/s": math.pi / 180.0, "dps": math.pi / 180.0}
+ACCEL_SCALE = {"g": 1.0, "m/s^2": 1.0 / G0, "m/s2": 1.0 / G0}
+
+
+def sniff(head: bytes) -> bool:
+    """True if ``head`` (the file's first bytes) looks like a dizzy CSV."""
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        text = head[: max(0, len(head) - 4)].decode("utf-8", errors="strict") if head else ""
+    for line in text.splitlines():
+        if line.startswith("#") or not line.strip():
+            continue
+        cols = [c.strip() for c in line.split(",")]
+        return all(c in cols for c in REQUIRED)
+    return False
+
+
+def _split_header(text: str) -> tuple[dict[str, str], int]:
+    """Return the ``# key: value`` metadata and the number of leading comment/blank lines."""
+    meta: dict[str, str] = {}
+    n = 0
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("#"):
+            key, sep, value = stripped.lstrip("#").partition(":")
+            if sep:
+                meta[key.strip()] = value.strip()
+            n += 1
+        elif not stripped:
+            n += 1
+        else:
+            break
+    return meta, n
+
+
+def _numeric(df: pd.DataFrame, header_line: int) -> pd.DataFrame:
+    """Convert every column to float64, naming the first non-numeric cell on failure."""
+    for col in df.columns:
+        if df[col].dtype.kind in "fiu":
+            continue
+        raw = df[col]
+        values = pd.to_numeric(raw, errors="coerce")
+        bad = values.isna() & raw.notna() & (raw.astype(str).str.strip() != "")
+        if bad.any():
+            i = int(np.flatnonzero(bad.to_numpy())[0])
+            raise LogFormatError(
+                f"not a number: {str(raw.iloc[i])[:40]!r}", line=header_line + 1 + i, column=col
+            )
+        df[col] = values
+    return df.astype(np.float64)
+
+
+def _check_finite(df: pd.DataFrame, cols: list[str], header_line: int, *, allow_empty: bool) -> None:
+    block = df[cols].to_numpy()
+    if allow_empty:
+        bad = np.isinf(block)
+    else:
+        bad = ~np.isfinite(block)
+    if bad.any():
+        row, c = (int(x[0]) for x in np.nonzero(bad))
+        value = block[row, c]
+        what = "missing value" if np.isnan(value) else f"value {float(value)} is not finite"
+        raise LogFormatError(what, line=header_line + 1 + row, column=cols[c])
+
+
+def parse_text(text: str, *, name: str = "") -> ImuLog:
+    """Parse the text of a dizzy CSV into an ``ImuLog``.
+
+    Raises:
+        LogFormatError: naming the line and column of the first problem.
+    """
+    if not text.strip():
+        raise LogFormatError("the file is empty")
+    meta, n_comment = _split_header(text)
+    header_line = n_comment + 1
+    try:
+        df = pd.read_csv(
+            io.StringIO(text), skiprows=n_comment, skipinitialspace=True, dtype=str,
+            keep_default_na=False, na_values=[""], skip_blank_lines=True,
+        )
+    except pd.errors.ParserError as exc:
+        found = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
+        if found:
+            want, line, saw = (int(x) for x in found.groups())
+            raise LogFormatError(
+                f"expected {want} comma-separated fields, found {saw}",
+                line=n_comment + line,
+            ) from None
+        raise LogFormatError(f"malformed CSV: {exc}".replace("\n", " ")) from None
+    except pd.errors.EmptyDataError:
+        raise LogFormatError("the file has no header row", line=header_line) from None
+    df.columns = [str(c).strip() for c in df.columns]
+    missing = [c for c in REQUIRED if c not in df.columns]
+    if missing:
+        raise LogFormatError(
+            f"missing required column(s) {', '.join(missing)}; header has: "
+            f"{', '.join(df.columns[:20])}",
+            line=header_line,
+        )
+    dupes = df.columns[df.columns.duplicated()].tolist()
+    if dupes:
+        raise LogFormatError(f"duplicate column(s) {', '.join(dupes)}", line=header_line)
+    df = _numeric(df, header_line)
+    _check_finite(df, list(REQUIRED), header_line, allow_empty=False)
+    t = df["t"].to_numpy()
+    check_time(t, first_line=header_line + 1)
+
+    gyro_units = meta.get("gyro_units", "rad/s")
+    accel_units = meta.get("accel_units", "g")
+    if gyro_units not in GYRO_SCALE:
+        raise LogFormatError(f"unknown gyro_units {gyro_units!r}; use rad/s or deg/s", line=1)
+    if accel_units not in ACCEL_SCALE:
+        raise LogFormatError(f"unknown accel_units {accel_units!r}; use g or m/s^2", line=1)
+
+    def group(names: tuple[str, ...], *, optional_cells: bool) -> np.ndarray | None:
+        present = [c for c in names if c in df.columns]
+        if not present:
+            return None
+        if len(present) != len(names):
+            absent = [c for c in names if c not in df.columns]
+            raise LogFormatError(f"incomplete column group: missing {', '.join(absent)}", line=header_line)
+        _check_finite(df, list(names), header_line, allow_empty=optional_cells)
+        return df[list(names)].to_numpy(dtype=np.float64)
+
+    gyro = group(SENSOR_COLUMNS["gyro"], optional_cells=False) * GYRO_SCALE[gyro_units]
+    accel = group(SENSOR_COLUMNS["accel"], optional_cells=False) * ACCEL_SCALE[accel_units]
+    mag = group(SENSOR_COLUMNS["mag"], optional_cells=True)
+    warnings: list[str] = []
+    if mag is not None:
+        partial = np.isnan(mag).any(axis=1) & ~np.isnan(mag).all(axis=1)
+        if partial.any():
+            row = int(np.flatnonzero(partial)[0])
+            raise LogFormatError(
+                "magnetometer row is partly empty (mx, my, mz must all be set or all empty)",
+                line=header_line + 1 + row,
+            )
+        if np.isnan(mag).all():
+            mag = None
+            warnings.append("the magnetometer columns are all empty: treated as no magnetometer")
+    onboard = group(RMAT_NAMES, optional_cells=True)
+    truth = group(TRUE_RMAT_NAMES, optional_cells=True)
+    known = set(REQUIRED).union(*KNOWN_GROUPS)
+    extra = {c: df[c].to_numpy() for c in df.columns if c not in known}
+    meta_out: dict[str, object] = {**meta, "format": "dizzy_csv"}
+    if name:
+        meta_out["name"] = name
+    return ImuLog(
+        t=t, gyro=gyro, accel=accel, mag=mag, onboard=onboard, truth=truth,
+        extra=extra, meta=meta_out, warnings=warnings,
+    )
+
+
+def read(source: str | Path | bytes | IO[bytes], *, mapping: dict | None = None) -> ImuLog:
+    """Read a dizzy CSV from a path, bytes or a binary file object."""
+    del mapping  # the canonical format needs none
+    if isinstance(source, (str, Path)):
+        data = Path(source).read_bytes()
+        name = Path(source).name
+    elif isinstance(source, bytes):
+        data, name = source, ""
+    else:
+        data, name = source.read(), ""
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise LogFormatError("not UTF-8 text (binary data?)", line=line) from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise LogFormatError("NUL byte: this is binary data, not a CSV log", line=line)
+    return parse_text(text, name=name)
+
+
+def _fmt(values: np.ndarray) -> list[str]:
+    return ["" if np.isnan(v) else repr(float(v)) for v in values]
+
+
+def write(log: ImuLog, path: str | Path, *, meta: dict[str, object] | None = None) -> None:
+    """Write ``log`` as a dizzy CSV (rad/s, g), atomically (temp file + rename)."""
+    path = Path(path)
+    cols = log.columns()
+    header = list(cols)
+    lines = [f"# {k}: {v}" for k, v in {"gyro_units": "rad/s", "accel_units": "g", **(meta or {})}.items()]
+    lines.append(",".join(header))
+    block = np.column_stack([cols[c] for c in header])
+    body = pd.DataFrame(block).to_csv(header=False, index=False, float_format="%.9g", na_rep="")
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("\n".join(lines) + "\n" + body)
+    tmp.replace(path)
