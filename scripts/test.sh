@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# One command: install everything (chromium included) and run the whole test suite:
+# lint, type checks of the web code, web unit tests, and every pytest test (slow and browser too).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install.sh --browser
+uv run --frozen ruff check .
+if [ -f web/package.json ]; then
+  (cd web && npm run --silent check)
+fi
+uv run --frozen pytest -m "" -n 2 "$@"
