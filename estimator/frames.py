@@ -112,8 +112,9 @@ def euler_deg(R: FloatArray) -> FloatArray:
     r1, r4, r6, r7, r8 = R[..., 0, 1], R[..., 1, 1], R[..., 2, 0], R[..., 2, 1], R[..., 2, 2]
     roll = -np.arctan2(r6, r8)
     pitch = -np.arctan2(r7, np.hypot(r6, r8))
-    heading = np.mod(-np.arctan2(r1, r4), 2 * np.pi)
-    return np.degrees(np.stack([roll, pitch, heading], -1))
+    heading = np.mod(np.degrees(-np.arctan2(r1, r4)), 360.0)
+    heading = np.where(heading >= 360.0, heading - 360.0, heading)  # mod of -0.0...1 rounds up
+    return np.stack([np.degrees(roll), np.degrees(pitch), heading], -1)
 
 
 def from_euler_deg(roll: FloatArray, pitch: FloatArray, heading: FloatArray) -> FloatArray:
