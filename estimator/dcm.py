@@ -15,8 +15,12 @@ from numba import njit
 # Column indices of ``out`` (rows of the (N_OUT, N) array); see setup.OUT_NAMES.
 O_R, O_WI, O_WP, O_GAIN, O_SPIN, O_BOOST, O_ERP, O_EYAW = 0, 9, 12, 15, 18, 19, 20, 23
 
+# FMA contraction and re-association shorten the loop's dependency chain (it is latency-bound);
+# no "nnan"/"ninf": NaN and Inf keep their IEEE meaning. Results match the reference to ~1e-12.
+FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
-@njit(cache=True, nogil=True, fastmath=False)
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover - numba
     """Fill Rm (9,) with the attitude at time ``tau``, linearly interpolated in the ring."""
     m = hist_t.shape[0]
@@ -36,7 +40,7 @@ def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover 
         Rm[q] = hist_R[j, q]
 
 
-@njit(cache=True, nogil=True, fastmath=False)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
     t, gyro, accel, mag, mag_new, consts, flags, R, w_i, w_p, gain, e_yaw, misc, hist_t, hist_R, out
 ):  # pragma: no cover - numba
