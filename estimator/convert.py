@@ -62,11 +62,16 @@ def convert(
 ) -> ImuLog:
     """Read ``src`` (any format), write ``dst`` as a dizzy CSV; returns the log written.
 
+    Raises:
+        UnknownFormatError, LogFormatError: from :func:`estimator.importers.read_log`.
+        NotReplayableError: the log has no raw gyro/accel (e.g. MatrixPilot telemetry).
+
     Args:
         drop: extra columns to leave out.
         meta: ``# key: value`` lines to add (``source`` and ``format`` are added automatically).
     """
     log = read_log(src)
+    log.require_replayable()  # a dizzy CSV needs raw gyro/accel; telemetry cannot be one
     for name in drop:
         log.extra.pop(name, None)
     if digits is not None:
