@@ -1,0 +1,56 @@
+"""Server settings (pydantic-settings, environment prefix ``DIZZY_``).
+
+Nothing is read at import time: ``Settings()`` is built by the CLI (or a test) and handed to
+``create_app``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+
+
+class Settings(BaseSettings):
+    """Everything the server can be configured with (``DIZZY_DATA_DIR=...`` etc.)."""
+
+    model_config = SettingsConfigDict(env_prefix="DIZZY_", extra="forbid")
+
+    data_dir: Path = Path(".dizzy-data")
+    """Where the SQLite database (dizzy.sqlite3) and the log files (logs/*.arrow) live."""
+    max_upload_mb: float = Field(256.0, gt=0)
+    """Largest accepted upload (and largest decompressed .gz content), MB; larger -> 413."""
+    max_line_kb: int = Field(1024, gt=0)
+    """Longest accepted line of a text log, kB; a longer line -> 422 before any parsing."""
+    sample_logs_dir: Path | None = REPO_ROOT / "sample_logs"
+    """Logs loaded (once, idempotently) at start and listed publicly as samples; None: none."""
+    web_dist: Path | None = REPO_ROOT / "web" / "dist"
+    """The built dashboard (index.html + assets/); served at / when index.html exists."""
+    public_listing: bool = True
+    """List logs their owners marked public in GET /api/logs (sample logs are always listed)."""
+    run_cache_mb: int = Field(256, ge=0)
+    """Byte budget of the in-memory LRU of run results (float32 copies, for plotting)."""
+    log_cache_mb: int = Field(256, ge=0)
+    """Byte budget of the in-memory LRU of parsed logs (float64, the kernel's input)."""
+    response_cache_mb: int = Field(64, ge=0)
+    """Byte budget of the LRU of encoded series responses (ids are content hashes)."""
+    max_concurrent_runs: int = Field(max(1, os.cpu_count() or 1), ge=1)
+    """Kernel runs allowed at once (each holds ~26 x N float64 while it runs)."""
+    max_series_points: int = Field(20000, ge=2)
+    """Upper bound of the max_points query parameter of the series endpoints."""
+    max_ui_state_kb: int = Field(16, gt=0)
+    """Size cap of a permalink's free-form ``ui`` object (JSON), kB."""
+    warmup: bool = True
+    """Run the kernel once on a tiny log at start so the first real run pays no JIT load."""
+
+    @property
+    def db_path(self) -> Path:
+        return self.data_dir / "dizzy.sqlite3"
+
+    @property
+    def max_upload_bytes(self) -> int:
+        return int(self.max_upload_mb * 1024 * 1024)

@@ -1,0 +1,184 @@
+"""The server's working memory around the estimator: bounded caches and the run pipeline.
+
+* parsed logs (float64, what the kernel reads): LRU with a byte budget (``log_cache_mb``);
+* run results as float32 copies for plotting: LRU with a byte budget (``run_cache_mb``); a
+  miss recomputes the run (deterministic, ~50 ms for 720 k samples);
+* encoded series responses: LRU with a byte budget (``response_cache_mb``); their keys hold
+  content-hash ids, so an entry never goes stale.
+
+All estimator math is the estimator's (``run_variant``, ``compute_metrics``); this module only
+decides what to keep.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any, Generic, TypeVar
+
+import numpy as np
+import numpy.typing as npt
+
+import estimator
+from estimator.log import ImuLog
+from estimator.metrics import compute_metrics
+from estimator.params import DcmParams
+from estimator.run import RunResult, run_variant
+from server.config import Settings
+from server.storage import LogRecord, RunRecord, Store
+
+logger = logging.getLogger(__name__)
+
+V = TypeVar("V")
+INIT_MODES = ("sensors", "identity")
+
+
+class ByteLRU(Generic[V]):
+    """A thread-safe LRU bounded by the summed size of its values (too-big items are not kept)."""
+
+    def __init__(self, budget_bytes: int, size_of: Callable[[V], int]) -> None:
+        self.budget = budget_bytes
+        self.size_of = size_of
+        self.used = 0
+        self._items: OrderedDict[Any, tuple[V, int]] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: Any) -> V | None:
+        with self._lock:
+            item = self._items.get(key)
+            if item is None:
+                return None
+            self._items.move_to_end(key)
+            return item[0]
+
+    def put(self, key: Any, value: V) -> None:
+        size = self.size_of(value)
+        with self._lock:
+            old = self._items.pop(key, None)
+            if old is not None:
+                self.used -= old[1]
+            if size > self.budget:
+                return
+            self._items[key] = (value, size)
+            self.used += size
+            while self.used > self.budget:
+                _, (_, s) = self._items.popitem(last=False)
+                self.used -= s
+
+    def drop(self, predicate: Callable[[Any], bool]) -> None:
+        with self._lock:
+            for key in [k for k in self._items if predicate(k)]:
+                self.used -= self._items.pop(key)[1]
+
+
+def log_nbytes(log: ImuLog) -> int:
+    arrays = [log.t, log.gyro, log.accel, log.mag, log.onboard, log.truth, *log.extra.values()]
+    return sum(a.nbytes for a in arrays if a is not None)
+
+
+def series_nbytes(series: dict[str, npt.NDArray[np.float32]]) -> int:
+    return sum(a.nbytes for a in series.values())
+
+
+def finite_or_none(values: dict[str, Any]) -> dict[str, Any]:
+    """JSON cannot hold NaN/inf: such metric values become None."""
+    return {
+        k: None if isinstance(v, float) and not math.isfinite(v) else v for k, v in values.items()
+    }
+
+
+def run_id_for(log_id: str, params: DcmParams, init: str, version: str) -> str:
+    """Content identity of a run: (log, full parameter set, initialisation, estimator version)."""
+    key = {"log": log_id, "params": params.to_dict(), "init": init, "version": version}
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
+
+
+@dataclass(frozen=True)
+class RunRequest:
+    log: LogRecord
+    preset: str
+    overrides: dict[str, Any]
+    params: DcmParams
+    init: str
+
+
+class Engine:
+    """Caches and the run pipeline of one app instance (shared by every request)."""
+
+    def __init__(self, settings: Settings, store: Store) -> None:
+        self.settings = settings
+        self.store = store
+        mb = 1024 * 1024
+        self.logs: ByteLRU[ImuLog] = ByteLRU(settings.log_cache_mb * mb, log_nbytes)
+        self.runs: ByteLRU[dict[str, npt.NDArray[np.float32]]] = ByteLRU(
+            settings.run_cache_mb * mb, series_nbytes
+        )
+        self.responses: ByteLRU[bytes] = ByteLRU(settings.response_cache_mb * mb, len)
+        self._run_slots = threading.BoundedSemaphore(settings.max_concurrent_runs)
+
+    def load_log(self, log_id: str) -> ImuLog:
+        log = self.logs.get(log_id)
+        if log is None:
+            log = self.store.read_log(log_id)
+            self.logs.put(log_id, log)
+        return log
+
+    def forget_log(self, log_id: str) -> None:
+        self.logs.drop(lambda k: k == log_id)
+        self.responses.drop(lambda k: isinstance(k, tuple) and log_id in k)
+
+    def _replay(self, log_id: str, params: DcmParams, init: str) -> RunResult:
+        log = self.load_log(log_id)
+        with self._run_slots:
+            return run_variant(log, params, init=init)
+
+    def create_run(self, req: RunRequest) -> tuple[RunRecord, bool]:
+        """The run of ``req``: from the store when known (cached=True), else computed and stored."""
+        version = estimator.__version__
+        run_id = run_id_for(req.log.id, req.params, req.init, version)
+        known = self.store.get_run(run_id)
+        if known is not None:
+            return known, True
+        if not req.log.replayable:
+            self.load_log(req.log.id).require_replayable()  # raises NotReplayableError
+        result = self._replay(req.log.id, req.params, req.init)
+        metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
+        metrics = finite_or_none(metrics)
+        self.runs.put(run_id, _float32(result))
+        record = RunRecord(
+            run_id=run_id, log_id=req.log.id, preset=req.preset, overrides=req.overrides,
+            params=req.params.to_dict(), version=version, init=req.init, metrics=metrics,
+            created_at=datetime.now(UTC).isoformat(timespec="seconds"),
+        )  # fmt: skip
+        self.store.put_run(record)
+        return record, False
+
+    def run_series(self, run: RunRecord) -> dict[str, npt.NDArray[np.float32]]:
+        """The run's series (float32, for plotting), recomputed on a cache miss."""
+        series = self.runs.get(run.run_id)
+        if series is None:
+            series = _float32(self.full_run(run))
+            self.runs.put(run.run_id, series)
+        return series
+
+    def full_run(self, run: RunRecord) -> RunResult:
+        """The run at full precision (not cached: for exports)."""
+        return self._replay(run.log_id, DcmParams(**run.params), run.init)
+
+    def warm_up(self) -> None:
+        """Load the compiled kernel (numba cache) with a tiny replay, off the request path."""
+        n = 64
+        t = np.arange(n) / 100.0
+        accel = np.tile([0.0, 0.0, -1.0], (n, 1))
+        run_variant(ImuLog(t=t, gyro=np.zeros((n, 3)), accel=accel), DcmParams())
+
+
+def _float32(result: RunResult) -> dict[str, npt.NDArray[np.float32]]:
+    return {name: arr.astype(np.float32) for name, arr in result.series.items()}
