@@ -52,6 +52,14 @@ def linear_update_rotation_deficit(theta: float) -> float:
     return 1.0 - math.atan(theta) / theta if theta else 0.0
 
 
+def linear_update_rate_error(true_rate: float, gain_error: float, dt: float) -> float:
+    """Rate error (rad/s) the feedback must cancel with the ``linear`` update, which rotates by
+    atan(θ) for a commanded θ: a gyro reading ``true_rate·(1 + gain_error)`` has to be
+    brought to tan(true_rate·dt)/dt, so part of a positive gain error cancels out.
+    """
+    return (true_rate * (1.0 + gain_error) * dt - math.tan(true_rate * dt)) / dt
+
+
 def tan_boost_factor(theta: float) -> float:
     """The tan boost's multiplier on θ: 1 + θ²/3 (≈ tan θ / θ)."""
     return 1.0 + theta * theta / 3.0
