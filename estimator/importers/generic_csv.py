@@ -21,6 +21,8 @@ Choices (documented behaviour):
   y West, z Up, i.e. x forward, y left, z up; its accelerometer reads +1 g on z when level),
   ``udb`` for any other file. Any right-handed three-letter code of F/B/L/R/U/D works (``frd``,
   ``rfu`` ...).
+* A last line without a line end and with too few fields (a file cut short) is dropped with a
+  warning.
 * Time must strictly increase; a duplicate or decreasing timestamp is an error naming its line
   (nothing is silently dropped). Gaps and jitter are fine.
 * Magnetometer: empty cells mean "no new reading"; a row that exactly repeats the previous row's
@@ -340,16 +342,12 @@ def _hold_to_nan(mag: FloatArray, warnings: list[str]) -> FloatArray:
     return mag
 
 
-def parse_text(text: str, *, mapping: dict[str, Any] | None = None, name: str = "") -> ImuLog:
-    """Parse CSV text into an ``ImuLog`` (see the module docstring for the rules).
-
-    Raises:
-        UnknownFormatError: the header has no recognisable time/gyro/accel columns and no mapping.
-        LogFormatError: a mapping problem or a bad cell, naming the key, line and column.
-    """
+def _read_table(text: str, warnings: list[str]) -> tuple[pd.DataFrame, npt.NDArray[np.int64]]:
+    """The table as strings (blank rows removed) and each row's 1-based file line."""
     if not text.strip():
         raise LogFormatError("the file is empty")
     header_idx, delim = _split_lines(text)
+    text = _drop_cut_last_line(text, header_idx, delim, warnings)
     try:
         df = pd.read_csv(
             io.StringIO(text),
@@ -378,8 +376,19 @@ def parse_text(text: str, *, mapping: dict[str, Any] | None = None, name: str = 
     df, lines = df[keep].reset_index(drop=True), lines[keep]
     if len(df) == 0:
         raise LogFormatError("the log has no data rows", line=header_idx + 2)
-    m = _resolve_mapping(list(df.columns), mapping)
+    return df, lines
+
+
+def parse_text(text: str, *, mapping: dict[str, Any] | None = None, name: str = "") -> ImuLog:
+    """Parse CSV text into an ``ImuLog`` (see the module docstring for the rules).
+
+    Raises:
+        UnknownFormatError: the header has no recognisable time/gyro/accel columns and no mapping.
+        LogFormatError: a mapping problem or a bad cell, naming the key, line and column.
+    """
     warnings: list[str] = []
+    df, lines = _read_table(text, warnings)
+    m = _resolve_mapping(list(df.columns), mapping)
     t_raw = _numeric_block(df, [m["t"]], lines)[:, 0]
     gyro = _numeric_block(df, list(m["gyro"]), lines)
     accel = _numeric_block(df, list(m["accel"]), lines)
@@ -417,6 +426,18 @@ def parse_text(text: str, *, mapping: dict[str, Any] | None = None, name: str = 
     if name:
         meta["name"] = name
     return ImuLog(t=t, gyro=gyro, accel=accel, mag=mag, extra=extra, meta=meta, warnings=warnings)
+
+
+def _drop_cut_last_line(text: str, header_idx: int, delim: str, warnings: list[str]) -> str:
+    """Drop a last line without line end and with fewer fields than the header (file cut short)."""
+    if text.endswith(("\n", "\r")):
+        return text
+    head, _, last = text.rpartition("\n")
+    lines = text.splitlines()
+    if len(lines) <= header_idx + 2 or last.count(delim) >= lines[header_idx].count(delim):
+        return text
+    warnings.append(f"the last line ({len(lines)}) is cut short (truncated file): dropped")
+    return head + "\n"
 
 
 def _check_t(t: FloatArray, lines: npt.NDArray[np.int64]) -> None:

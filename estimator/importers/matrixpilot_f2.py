@@ -23,7 +23,8 @@ synthesized at the nominal 4 Hz. Extras: ``gps_lat_deg``, ``gps_lon_deg``, ``gps
 ``mag_earth_x/y/z`` (earth frame, not body: named so), ``gps_sats``, ``hdop``, and the rest under
 their telemetry names. Other line types (``F1:``, ``F4:`` ... ``F16:``, blank, OpenLog banners)
 are ignored, counted in ``log.warnings``. A malformed value in an F2 line is an error naming its
-line and field.
+line and field, except in the last line of a file that does not end with a newline (an OpenLog
+cut off mid-line): that line is dropped with a warning.
 """
 
 from __future__ import annotations
@@ -187,16 +188,24 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
     records: list[dict[str, float]] = []
     lines: list[int] = []
     ignored = 0
-    for line_no, line in enumerate(text.splitlines(), start=1):
+    all_lines = text.splitlines()
+    cut_short = bool(text) and not text.endswith(("\n", "\r"))
+    warnings: list[str] = []
+    for line_no, line in enumerate(all_lines, start=1):
         stripped = line.strip()
         if stripped.startswith("F2:"):
-            records.append(parse_line(stripped, line_no))
+            try:
+                records.append(parse_line(stripped, line_no))
+            except LogFormatError:
+                if not (cut_short and line_no == len(all_lines)):
+                    raise
+                warnings.append(f"the last line ({line_no}) is cut short (truncated file): dropped")
+                continue
             lines.append(line_no)
         elif stripped:
             ignored += 1
     if not records:
         raise LogFormatError("no F2: telemetry lines in the file")
-    warnings: list[str] = []
     if ignored:
         warnings.append(f"{ignored} non-F2 lines (F1:, F4: ... headers, banners) ignored")
     tow = np.array([r["T"] for r in records])

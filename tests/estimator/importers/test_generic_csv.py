@@ -245,3 +245,9 @@ def test_ragged_row_and_binary_and_empty() -> None:
         generic_csv.read(b"  \n")
     with pytest.raises(LogFormatError, match="no data rows"):
         read_log(b"time,gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z\n", filename="a.csv")
+
+
+def test_cut_short_last_line_is_dropped_with_warning() -> None:
+    data = _csv("time,gyro_x,gyro_y,gyro_z,acc_x,acc_y,acc_z", ["0,0,0,0,0,0,-1", "1,0,0,0,0,0,-1"])
+    log = read_log(data + b"2,0,0", filename="cut.csv")
+    assert log.n_samples == 2 and any("cut short" in w for w in log.warnings)

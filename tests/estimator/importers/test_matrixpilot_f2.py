@@ -115,3 +115,11 @@ def test_no_f2_lines_binary_and_empty() -> None:
         matrixpilot_f2.read(b"F2:T1\x00\x00")
     with pytest.raises(LogFormatError, match="empty"):
         matrixpilot_f2.read(b"")
+
+
+def test_truncated_last_line_is_dropped_with_warning() -> None:
+    data = FIXTURE.read_bytes()
+    cut = data[: data.rindex(b":d") + 3]  # the last F2 line ends mid-field, no newline
+    log = read_log(cut, filename="LOG00001.TXT")
+    assert log.n_samples == 23
+    assert any("cut short" in w for w in log.warnings)
