@@ -78,7 +78,7 @@ def test_integrated_gyro_agrees_with_onboard(sample: ImuLog) -> None:
     errs, rots = gyro_window_errors_deg(sample, sample.onboard, starts, n)
     moving = rots > 5.0
     assert moving.sum() >= 5
-    # measured: moving windows (5-27° turns) agree within 0.7°
+    # measured: 12 moving windows (5-49° turns) agree within 1.8° (median 1.0°)
     assert np.max(errs[moving]) < 3.0
     assert np.median(errs[moving] / rots[moving]) < 0.1
 
