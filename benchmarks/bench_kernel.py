@@ -56,8 +56,10 @@ def main() -> None:
     n = args.samples
     log, mag_full = bench_log(n)
     inputs = KernelInputs.from_log(log)
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"python {platform.python_version()}; {n} samples at 200 Hz")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+        f"python {platform.python_version()}; {n} samples at 200 Hz"
+    )
     rows: list[tuple[str, float]] = []
     for name, params in PRESETS.items():
         run_variant(log, params)  # compile / load the cached kernel
@@ -75,10 +77,30 @@ def main() -> None:
         gyr, acc = np.ascontiguousarray(log.gyro), np.ascontiguousarray(log.accel * 9.81)
         magc = np.ascontiguousarray(mag_full)
         ts = 1.0 / 200.0
-        rows.append(("vqf VQF.updateBatch (6D)", n / best_of(lambda: vqf.VQF(ts).updateBatch(gyr, acc), args.repeat)))
-        rows.append(("vqf VQF.updateBatch (9D)", n / best_of(lambda: vqf.VQF(ts).updateBatch(gyr, acc, magc), args.repeat)))
-        rows.append(("vqf BasicVQF.updateBatch", n / best_of(lambda: vqf.BasicVQF(ts).updateBatch(gyr, acc, magc), args.repeat)))
-        rows.append(("vqf offlineVQF", n / best_of(lambda: vqf.offlineVQF(gyr, acc, magc, ts), max(1, args.repeat // 2))))
+        rows.append(
+            (
+                "vqf VQF.updateBatch (6D)",
+                n / best_of(lambda: vqf.VQF(ts).updateBatch(gyr, acc), args.repeat),
+            )
+        )
+        rows.append(
+            (
+                "vqf VQF.updateBatch (9D)",
+                n / best_of(lambda: vqf.VQF(ts).updateBatch(gyr, acc, magc), args.repeat),
+            )
+        )
+        rows.append(
+            (
+                "vqf BasicVQF.updateBatch",
+                n / best_of(lambda: vqf.BasicVQF(ts).updateBatch(gyr, acc, magc), args.repeat),
+            )
+        )
+        rows.append(
+            (
+                "vqf offlineVQF",
+                n / best_of(lambda: vqf.offlineVQF(gyr, acc, magc, ts), max(1, args.repeat // 2)),
+            )
+        )
     try:
         import imufusion
     except ImportError:

@@ -20,7 +20,9 @@ InitMode = Literal["sensors", "identity"]
 INIT_MODES: tuple[str, ...] = ("sensors", "identity")
 
 
-def _horizontal(v: npt.NDArray[np.float64], down: npt.NDArray[np.float64]) -> npt.NDArray[np.float64] | None:
+def _horizontal(
+    v: npt.NDArray[np.float64], down: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64] | None:
     h = v - np.dot(v, down) * down
     norm = float(np.linalg.norm(h))
     return h / norm if norm > 1e-6 else None

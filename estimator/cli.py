@@ -20,7 +20,6 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from estimator import __version__
@@ -66,7 +65,9 @@ def resolve_variants(names: str, sets: dict[str, str]) -> dict[str, DcmParams]:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     imu = load_log(args.log)
-    results = run_variants(imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init)
+    results = run_variants(
+        imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init
+    )
     columns = list(REPLAY_COLUMNS[1:]) + (list(TRUTH_COLUMNS) if imu.has_truth else [])
     frames = []
     for name, result in results.items():
@@ -82,7 +83,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 def cmd_metrics(args: argparse.Namespace) -> int:
     imu = load_log(args.log)
-    results = run_variants(imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init)
+    results = run_variants(
+        imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init
+    )
     table = {name: compute_metrics(imu, r.series).to_dict() for name, r in results.items()}
     if args.json:
         sys.stdout.write(json.dumps(table, indent=2) + "\n")
@@ -97,13 +100,21 @@ def cmd_metrics(args: argparse.Namespace) -> int:
 
 def cmd_variants(args: argparse.Namespace) -> int:
     docs = param_docs()
-    presets = {name: {"description": DESCRIPTIONS[name], "params": p.to_dict()} for name, p in PRESETS.items()}
+    presets = {
+        name: {"description": DESCRIPTIONS[name], "params": p.to_dict()}
+        for name, p in PRESETS.items()
+    }
     if args.json:
-        sys.stdout.write(json.dumps({"version": __version__, "presets": presets, "params": docs}, indent=2) + "\n")
+        sys.stdout.write(
+            json.dumps({"version": __version__, "presets": presets, "params": docs}, indent=2)
+            + "\n"
+        )
         return 0
     for name, info in presets.items():
         changed = {k: v for k, v in info["params"].items() if v != docs[k]["default"]}
-        sys.stdout.write(f"{name:<12} {info['description']}\n{'':<12} {changed or '(all defaults)'}\n")
+        sys.stdout.write(
+            f"{name:<12} {info['description']}\n{'':<12} {changed or '(all defaults)'}\n"
+        )
     sys.stdout.write("\nparameters (name, default, meaning):\n")
     for name, doc in docs.items():
         sys.stdout.write(f"  {name:<17} {doc['default']!s:<8} {doc['description']}\n")
@@ -122,20 +133,28 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("log", help="log file (dizzy CSV or any supported format)")
     p.add_argument("--variant", required=True, help="preset name(s), comma-separated")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)")
-    p.add_argument("--init", choices=INIT_MODES, default="sensors", help="initial attitude (default: sensors)")
+    p.add_argument(
+        "--set", action="append", metavar="NAME=VALUE", help="parameter override (repeatable)"
+    )
+    p.add_argument(
+        "--init", choices=INIT_MODES, default="sensors", help="initial attitude (default: sensors)"
+    )
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]:
     """The parser with the estimator's subcommands; the server adds ``serve``."""
-    parser = argparse.ArgumentParser(prog="dizzy", description="Replay IMU logs through DCM variants.")
+    parser = argparse.ArgumentParser(
+        prog="dizzy", description="Replay IMU logs through DCM variants."
+    )
     parser.add_argument("--version", action="version", version=f"dizzy {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("simulate", help="write a simulated log of one of the note's experiments")
     p.add_argument("scenario")
     p.add_argument("--out", required=True)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="scenario parameter (repeatable)")
+    p.add_argument(
+        "--set", action="append", metavar="NAME=VALUE", help="scenario parameter (repeatable)"
+    )
     p.set_defaults(func=cmd_simulate)
     p = sub.add_parser("replay", help="replay a log through variants, write a CSV")
     _add_run_options(p)
@@ -160,7 +179,9 @@ def dispatch(args: argparse.Namespace) -> int:
         sys.stderr.write(f"dizzy {args.command}: error: {exc}\n")
         return 2
     except OSError as exc:
-        sys.stderr.write(f"dizzy {args.command}: error: {exc.strerror or exc}: {exc.filename or ''}\n")
+        sys.stderr.write(
+            f"dizzy {args.command}: error: {exc.strerror or exc}: {exc.filename or ''}\n"
+        )
         return 2
 
 

@@ -58,7 +58,13 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
     cutoff, boost_lo, boost_hi = consts[4], consts[5], consts[6]
     inv_tau, cal_min, clamp, latency = consts[7], consts[8], consts[9], consts[10]
     north_x, north_y = consts[11], consts[12]
-    dizzy_proof, gain_boost, autocal, update, mag_comp = flags[0], flags[1], flags[2], flags[3], flags[4]
+    dizzy_proof, gain_boost, autocal, update, mag_comp = (
+        flags[0],
+        flags[1],
+        flags[2],
+        flags[3],
+        flags[4],
+    )
     t_prev, started = misc[0], misc[1]
     head, count = int(misc[2]), int(misc[3])
     m_hist = hist_t.shape[0]
@@ -79,7 +85,9 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
             th2 = tx * tx + ty * ty + tz * tz
             if th2 < 0.09:  # |θ| < 0.3 rad: Taylor series, error < 2e-13
                 a = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0)))
-                b = 0.5 * (1.0 - th2 / 12.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0 * (1.0 - th2 / 90.0))))
+                b = 0.5 * (
+                    1.0 - th2 / 12.0 * (1.0 - th2 / 30.0 * (1.0 - th2 / 56.0 * (1.0 - th2 / 90.0)))
+                )
             else:
                 th = math.sqrt(th2)
                 a = math.sin(th) / th

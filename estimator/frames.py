@@ -51,7 +51,9 @@ def exp_so3(theta: FloatArray) -> FloatArray:
 def log_so3(R: FloatArray) -> FloatArray:
     """Rotation vector θ (..., 3) with exp_so3(θ) == R, |θ| <= π."""
     R = np.asarray(R, dtype=np.float64)
-    w = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
+    w = np.stack(
+        [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1
+    )
     cos = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     sin = 0.5 * np.linalg.norm(w, axis=-1)
     angle = np.arctan2(sin, cos)

@@ -147,7 +147,9 @@ def check_time(t: FloatArray, *, first_line: int = 2) -> None:
         raise LogFormatError("the log has no data rows")
     bad = np.flatnonzero(~np.isfinite(t))
     if bad.size:
-        raise LogFormatError("time is not a finite number", line=first_line + int(bad[0]), column="t")
+        raise LogFormatError(
+            "time is not a finite number", line=first_line + int(bad[0]), column="t"
+        )
     step = np.diff(t)
     bad = np.flatnonzero(step <= 0)
     if bad.size:

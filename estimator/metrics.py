@@ -57,7 +57,9 @@ def spin_end(t: FloatArray, spin_dps: FloatArray) -> tuple[int, int] | None:
     return found
 
 
-def recover_time(t: FloatArray, tilt_deg: FloatArray, spin_dps: FloatArray) -> tuple[float | None, float | None]:
+def recover_time(
+    t: FloatArray, tilt_deg: FloatArray, spin_dps: FloatArray
+) -> tuple[float | None, float | None]:
     """(recover_s, spin_end_s): seconds until tilt stays under 2° after the last spin ends."""
     end = spin_end(t, spin_dps)
     if end is None:
@@ -89,5 +91,7 @@ def compute_metrics(log: ImuLog, series: dict[str, FloatArray]) -> Metrics:
         mask &= log.score_mask
     tilt_rmse, tilt_max = _rmse_max(tilt[mask])
     head_rmse, head_max = _rmse_max(heading[mask])
-    recover, end_s = recover_time(log.t, np.where(np.isfinite(tilt), tilt, np.inf), series["spin_dps"])
+    recover, end_s = recover_time(
+        log.t, np.where(np.isfinite(tilt), tilt, np.inf), series["spin_dps"]
+    )
     return Metrics(tilt_rmse, tilt_max, head_rmse, head_max, recover, end_s)

@@ -20,7 +20,9 @@ from estimator.errors import ParamError
 UpdateRule = Literal["linear", "tan_boost", "exact"]
 
 
-@with_config(ConfigDict(use_attribute_docstrings=True, extra="forbid", allow_inf_nan=False, strict=False))
+@with_config(
+    ConfigDict(use_attribute_docstrings=True, extra="forbid", allow_inf_nan=False, strict=False)
+)
 @dataclass(frozen=True)
 class DcmParams:
     """Parameters of the MatrixPilot DCM (W. Premerlani, "Fast Rotations", 2011)."""
@@ -69,11 +71,14 @@ class DcmParams:
             raise ParamError(f"gain_clamp must be < 1, got {self.gain_clamp}", field="gain_clamp")
         if self.update not in ("linear", "tan_boost", "exact"):
             raise ParamError(
-                f"update must be one of linear, tan_boost, exact; got {self.update!r}", field="update"
+                f"update must be one of linear, tan_boost, exact; got {self.update!r}",
+                field="update",
             )
         for name in ("dizzy_proof", "gain_boost", "autocal", "mag_latency_comp"):
             if not isinstance(getattr(self, name), bool):
-                raise ParamError(f"{name} must be true or false, got {getattr(self, name)!r}", field=name)
+                raise ParamError(
+                    f"{name} must be true or false, got {getattr(self, name)!r}", field=name
+                )
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

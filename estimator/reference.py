@@ -82,9 +82,9 @@ def run_reference(
             w_i = w_i + dt * (p.ki_rp * e_rp + p.ki_yaw * e_yaw)
         if p.autocal and spin > p.autocal_min_dps * DEG:  # 8.
             n = gyro[k] / spin
-            gain = np.clip(gain + dt / p.autocal_tau_s * n * w_p / spin, 1 - p.gain_clamp, 1 + p.gain_clamp)
+            gain = np.clip(
+                gain + dt / p.autocal_tau_s * n * w_p / spin, 1 - p.gain_clamp, 1 + p.gain_clamp
+            )
         rows.append(np.concatenate([R.reshape(9), w_i, w_p, gain, [spin / DEG, f], e_rp, e_yaw]))
     block = np.array(rows).T
     return {name: block[i] for i, name in enumerate(OUT_NAMES)}
-
-

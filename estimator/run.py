@@ -49,7 +49,9 @@ class KernelInputs:
         return cls(log.t, log.gyro, log.accel, mag, mag_new)
 
     def slice(self, start: int, stop: int) -> KernelInputs:
-        return KernelInputs(*(a[start:stop] for a in (self.t, self.gyro, self.accel, self.mag, self.mag_new)))
+        return KernelInputs(
+            *(a[start:stop] for a in (self.t, self.gyro, self.accel, self.mag, self.mag_new))
+        )
 
 
 @dataclass
@@ -126,7 +128,11 @@ def run_variant(
 
 
 def run_variants(
-    log: ImuLog, variants: dict[str, DcmParams], *, init: str = "sensors", workers: int | None = None
+    log: ImuLog,
+    variants: dict[str, DcmParams],
+    *,
+    init: str = "sensors",
+    workers: int | None = None,
 ) -> dict[str, RunResult]:
     """Replay ``log`` through every variant (name -> params), sharing the log's arrays."""
     inputs = KernelInputs.from_log(log)

@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 
 
-def steady_tilt_offset(kp: float, omega_x: float, omega_y: float, omega_z: float) -> tuple[float, float]:
+def steady_tilt_offset(
+    kp: float, omega_x: float, omega_y: float, omega_z: float
+) -> tuple[float, float]:
     """(X∞, Y∞): steady rmat[6], rmat[7] of a level board spinning at ``omega_z`` whose gyro
     reports misalignment signals ``omega_x``, ``omega_y`` (proportional feedback only).
 
@@ -37,7 +39,9 @@ def integrator_precession_rate(ki: float, kp: float, omega_z: float) -> float:
     return ki * abs(omega_z) / (kp * kp + omega_z * omega_z)
 
 
-def yaw_steady_error(gain_error: float, spin: float, kp_yaw: float, boost: float = 1.0) -> float | None:
+def yaw_steady_error(
+    gain_error: float, spin: float, kp_yaw: float, boost: float = 1.0
+) -> float | None:
     """Steady heading error (rad) for a yaw gyro gain error at ``spin`` rad/s: asin(ω_err/(f Kp)).
 
     ``None`` when ω_err > f·Kp: the feedback (at most f·Kp·1) cannot hold the heading and the

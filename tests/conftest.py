@@ -15,7 +15,9 @@ SHARED_DATA = REPO.parent / "shared" / "data"
 SAMPLE_LOGS = REPO / "sample_logs"
 
 
-def synthetic_log(n: int = 400, rate_hz: float = 50.0, seed: int = 0, *, jitter: float = 0.0) -> ImuLog:
+def synthetic_log(
+    n: int = 400, rate_hz: float = 50.0, seed: int = 0, *, jitter: float = 0.0
+) -> ImuLog:
     """A short log with smoothly varying rotation, consistent accel and 5 Hz mag, plus truth.
 
     Irregular time steps when ``jitter`` > 0 (fraction of the nominal step).
@@ -24,7 +26,10 @@ def synthetic_log(n: int = 400, rate_hz: float = 50.0, seed: int = 0, *, jitter:
     dt = (1.0 / rate_hz) * (1.0 + jitter * rng.uniform(-1, 1, n))
     t = np.cumsum(dt)
     phase = rng.uniform(0, 2 * np.pi, 3)
-    omega = np.stack([np.sin(0.7 * t + phase[0]), np.cos(0.5 * t + phase[1]), 6.0 * np.sin(0.2 * t + phase[2])], -1)
+    omega = np.stack(
+        [np.sin(0.7 * t + phase[0]), np.cos(0.5 * t + phase[1]), 6.0 * np.sin(0.2 * t + phase[2])],
+        -1,
+    )
     R = np.empty((n, 3, 3))
     R[0] = exp_so3(rng.normal(0, 0.3, 3))
     for k in range(1, n):

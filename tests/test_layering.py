@@ -6,7 +6,16 @@ import ast
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-ESTIMATOR_MAY_IMPORT = {"numpy", "numba", "pandas", "pydantic", "h5py", "pyulog", "pyarrow", "estimator"}
+ESTIMATOR_MAY_IMPORT = {
+    "numpy",
+    "numba",
+    "pandas",
+    "pydantic",
+    "h5py",
+    "pyulog",
+    "pyarrow",
+    "estimator",
+}
 ESTIMATOR_NEVER = {"server", "fastapi", "starlette", "uvicorn", "viser"}
 
 
@@ -35,4 +44,6 @@ def test_estimator_never_imports_the_server_side() -> None:
 
 def test_server_does_not_reimplement_the_kernel() -> None:
     for path in sorted((REPO / "server").rglob("*.py")):
-        assert "numba" not in imports_of(path), f"{path.relative_to(REPO)}: estimator math stays in estimator/"
+        assert "numba" not in imports_of(path), (
+            f"{path.relative_to(REPO)}: estimator math stays in estimator/"
+        )

@@ -12,8 +12,8 @@ Header keys understood: ``gyro_units`` (rad/s | deg/s), ``accel_units`` (g | m/s
 from __future__ import annotations
 
 import io
-import re
 import math
+import re
 from pathlib import Path
 from typing import IO
 
@@ -72,14 +72,20 @@ def _numeric(df: pd.DataFrame, header_line: int) -> pd.DataFrame:
         bad = values.isna() & raw.notna() & (raw.astype(str).str.strip() != "")
         if bad.any():
             i = int(np.flatnonzero(bad.to_numpy())[0])
-            raise LogFormatError(
-                f"not a number: {str(raw.iloc[i])[:40]!r}", line=header_line + 1 + i, column=col
+            cell = str(raw.iloc[i]).strip()
+            reason = (
+                "value NaN is not finite"
+                if cell.lower().lstrip("+-") == "nan"
+                else f"not a number: {cell[:40]!r}"
             )
+            raise LogFormatError(reason, line=header_line + 1 + i, column=col)
         df[col] = values
     return df.astype(np.float64)
 
 
-def _check_finite(df: pd.DataFrame, cols: list[str], header_line: int, *, allow_empty: bool) -> None:
+def _check_finite(
+    df: pd.DataFrame, cols: list[str], header_line: int, *, allow_empty: bool
+) -> None:
     block = df[cols].to_numpy()
     if allow_empty:
         bad = np.isinf(block)
@@ -104,8 +110,13 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
     header_line = n_comment + 1
     try:
         df = pd.read_csv(
-            io.StringIO(text), skiprows=n_comment, skipinitialspace=True, dtype=str,
-            keep_default_na=False, na_values=[""], skip_blank_lines=True,
+            io.StringIO(text),
+            skiprows=n_comment,
+            skipinitialspace=True,
+            dtype=str,
+            keep_default_na=False,
+            na_values=[""],
+            skip_blank_lines=True,
         )
     except pd.errors.ParserError as exc:
         found = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
@@ -147,7 +158,9 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
             return None
         if len(present) != len(names):
             absent = [c for c in names if c not in df.columns]
-            raise LogFormatError(f"incomplete column group: missing {', '.join(absent)}", line=header_line)
+            raise LogFormatError(
+                f"incomplete column group: missing {', '.join(absent)}", line=header_line
+            )
         _check_finite(df, list(names), header_line, allow_empty=optional_cells)
         return df[list(names)].to_numpy(dtype=np.float64)
 
@@ -170,12 +183,23 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
     truth = group(TRUE_RMAT_NAMES, optional_cells=True)
     known = set(REQUIRED).union(*KNOWN_GROUPS)
     extra = {c: df[c].to_numpy() for c in df.columns if c not in known}
+    score_mask = None
+    if "movement" in extra:  # BROAD's scoring mask, kept as a 0/1 column by the converter
+        score_mask = np.nan_to_num(extra["movement"]) > 0.5
     meta_out: dict[str, object] = {**meta, "format": "dizzy_csv"}
     if name:
         meta_out["name"] = name
     return ImuLog(
-        t=t, gyro=gyro, accel=accel, mag=mag, onboard=onboard, truth=truth,
-        extra=extra, meta=meta_out, warnings=warnings,
+        t=t,
+        gyro=gyro,
+        accel=accel,
+        mag=mag,
+        onboard=onboard,
+        truth=truth,
+        extra=extra,
+        meta=meta_out,
+        warnings=warnings,
+        score_mask=score_mask,
     )
 
 
@@ -209,7 +233,10 @@ def write(log: ImuLog, path: str | Path, *, meta: dict[str, object] | None = Non
     path = Path(path)
     cols = log.columns()
     header = list(cols)
-    lines = [f"# {k}: {v}" for k, v in {"gyro_units": "rad/s", "accel_units": "g", **(meta or {})}.items()]
+    lines = [
+        f"# {k}: {v}"
+        for k, v in {"gyro_units": "rad/s", "accel_units": "g", **(meta or {})}.items()
+    ]
     lines.append(",".join(header))
     block = np.column_stack([cols[c] for c in header])
     body = pd.DataFrame(block).to_csv(header=False, index=False, float_format="%.9g", na_rep="")

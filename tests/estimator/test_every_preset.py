@@ -25,7 +25,13 @@ def orthonormality_error(series: dict[str, np.ndarray]) -> np.ndarray:
 
 
 def test_samples_exist() -> None:
-    assert {"dizzy_spin.csv", "autocal.csv", "strobe.csv", "tilted_turntable.csv", "spinning_dive.csv"} <= set(SAMPLES)
+    assert {
+        "dizzy_spin.csv",
+        "autocal.csv",
+        "strobe.csv",
+        "tilted_turntable.csv",
+        "spinning_dive.csv",
+    } <= set(SAMPLES)
 
 
 def test_every_preset_on_every_sample_log(sample_log) -> None:
@@ -34,7 +40,9 @@ def test_every_preset_on_every_sample_log(sample_log) -> None:
         for key, values in result.series.items():
             if key not in ("tilt_err_deg", "heading_err_deg"):
                 assert np.isfinite(values).all(), (name, key)
-        assert orthonormality_error(result.series).max() < 2e-2, name  # linear update while spinning
+        assert orthonormality_error(result.series).max() < 2e-2, (
+            name
+        )  # linear update while spinning
         if sample_log.has_truth:
             assert np.nanmedian(result.series["tilt_err_deg"]) < 90, name
 

@@ -46,7 +46,9 @@ def test_orthonormalize_gives_a_rotation(theta: np.ndarray, noise: list[float]) 
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-179, 179), st.floats(-85, 85), st.floats(0, 359.9))
 def test_euler_round_trip(roll: float, pitch: float, heading: float) -> None:
-    np.testing.assert_allclose(euler_deg(from_euler_deg(roll, pitch, heading)), [roll, pitch, heading], atol=1e-8)
+    np.testing.assert_allclose(
+        euler_deg(from_euler_deg(roll, pitch, heading)), [roll, pitch, heading], atol=1e-8
+    )
 
 
 @settings(max_examples=100, deadline=None)
@@ -82,12 +84,16 @@ def test_constant_frame_changes_are_proper_rotations() -> None:
 
 def test_tilt_and_heading_errors() -> None:
     R_true = from_euler_deg(10, 0, 40)
-    np.testing.assert_allclose(heading_error_deg(rot_z(np.radians(7)) @ R_true, R_true), 7, atol=1e-9)
+    np.testing.assert_allclose(
+        heading_error_deg(rot_z(np.radians(7)) @ R_true, R_true), 7, atol=1e-9
+    )
     np.testing.assert_allclose(tilt_error_deg(rot_z(np.radians(7)) @ R_true, R_true), 0, atol=1e-6)
     R_est = from_euler_deg(13, 0, 40)
     np.testing.assert_allclose(tilt_error_deg(R_est, R_true), 3, atol=1e-6)
     # A scaled (not yet normalized) estimate reads the same: angles normalize R first.
-    np.testing.assert_allclose(heading_error_deg(0.999 * rot_z(np.radians(7)) @ R_true, R_true), 7, atol=1e-9)
+    np.testing.assert_allclose(
+        heading_error_deg(0.999 * rot_z(np.radians(7)) @ R_true, R_true), 7, atol=1e-9
+    )
 
 
 def test_attitude_from_sensors() -> None:

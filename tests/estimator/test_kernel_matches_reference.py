@@ -23,7 +23,9 @@ def test_kernel_matches_reference(preset: str, jitter: float) -> None:
     fast = run_variant(log, params)
     slow = run_reference(log.t, log.gyro, log.accel, log.mag, params, initial_attitude(log))
     for name in OUT_NAMES:
-        np.testing.assert_allclose(fast.series[name], slow[name], rtol=1e-9, atol=1e-11, err_msg=name)
+        np.testing.assert_allclose(
+            fast.series[name], slow[name], rtol=1e-9, atol=1e-11, err_msg=name
+        )
 
 
 def test_features_change_the_result() -> None:

@@ -57,7 +57,9 @@ def test_integrator_precession_rate() -> None:
     rate = abs(np.polyfit(log.t[sel], angle, 1)[0])
     omega_z = log.gyro[sel][:, 2].mean()
     assert rate == pytest.approx(params.ki_rp / abs(omega_z), rel=0.05)
-    assert rate == pytest.approx(theory.integrator_precession_rate(params.ki_rp, params.kp_rp, omega_z), rel=0.01)
+    assert rate == pytest.approx(
+        theory.integrator_precession_rate(params.ki_rp, params.kp_rp, omega_z), rel=0.01
+    )
 
 
 def test_dizzy_after_the_spin_stops(dizzy_spin_log) -> None:
@@ -67,7 +69,10 @@ def test_dizzy_after_the_spin_stops(dizzy_spin_log) -> None:
     stop, _ = spin_end(dizzy_spin_log.t, spin_dps)
     assert dizzy_spin_log.t[stop] == pytest.approx(612.0, abs=1.0)  # 10 s rest, 600 s spin, ramps
     after = dizzy_spin_log.t >= dizzy_spin_log.t[stop]
-    tilt = {n: run_variant(dizzy_spin_log, PRESETS[n]).series["tilt_err_deg"][after] for n in ("baseline", "dizzy_proof")}
+    tilt = {
+        n: run_variant(dizzy_spin_log, PRESETS[n]).series["tilt_err_deg"][after]
+        for n in ("baseline", "dizzy_proof")
+    }
     assert np.nanmax(tilt["baseline"]) > 10.0
     assert np.nanmax(tilt["dizzy_proof"]) < 2.0
 
@@ -114,10 +119,16 @@ def test_spinning_dive_without_boost_loses_lock(dive_log) -> None:
 def test_tan_boost_stops_the_gain_drift(rpm: float) -> None:
     """Without tan boost, autocal raises the yaw gain by ≈ θ²/3 to make up for the linear
     update; with it the gain stays within 0.1 %."""
-    log = simulate("dizzy_spin", overrides={**QUIET, "tilt_deg": 0, "rpm": rpm, "spin_s": 200, "rest_after_s": 5})
+    log = simulate(
+        "dizzy_spin",
+        overrides={**QUIET, "tilt_deg": 0, "rpm": rpm, "spin_s": 200, "rest_after_s": 5},
+    )
     sel = window(log, 150, 205)
     theta = rpm * 6 * DEG / 40
-    drift = {n: run_variant(log, PRESETS[n]).series["gain_z"][sel].mean() - 1 for n in ("autocal", "tan_boost")}
+    drift = {
+        n: run_variant(log, PRESETS[n]).series["gain_z"][sel].mean() - 1
+        for n in ("autocal", "tan_boost")
+    }
     assert drift["autocal"] == pytest.approx(theta**2 / 3, rel=0.05)
     assert abs(drift["tan_boost"]) < 0.001
 
@@ -137,11 +148,15 @@ def test_mag_latency_lag_and_compensation() -> None:
     assert lag == pytest.approx(39.8, abs=0.2)
     plain = replace(PRESETS["boosted"], update="exact")  # no autocal: the mechanism alone
     uncompensated = run_variant(log, plain).series["heading_err_deg"][sel]
-    compensated = run_variant(log, replace(plain, mag_latency_comp=True)).series["heading_err_deg"][sel]
+    compensated = run_variant(log, replace(plain, mag_latency_comp=True)).series["heading_err_deg"][
+        sel
+    ]
     assert -uncompensated.mean() == pytest.approx(lag, rel=0.01)  # negative: the estimate lags
     assert np.abs(compensated).max() < 1.0
     # The presets: autocal learns a little from the lag transient (a few degrees more), `full` lines up.
-    assert -run_variant(log, PRESETS["tan_boost"]).series["heading_err_deg"][sel].mean() == pytest.approx(lag, rel=0.1)
+    assert -run_variant(log, PRESETS["tan_boost"]).series["heading_err_deg"][
+        sel
+    ].mean() == pytest.approx(lag, rel=0.1)
     assert np.abs(run_variant(log, PRESETS["full"]).series["heading_err_deg"][sel]).max() < 1.0
 
 
