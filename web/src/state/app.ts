@@ -1,0 +1,54 @@
+/**
+ * The app's named state: the current ViewState (mirrored into the URL), the server's
+ * variant catalogue, notices for the user, and the busy counter.
+ */
+import type { VariantsInfo } from "../api/types";
+import { atom } from "./store";
+import { decode, emptyState, encode, type DecodeOptions, type ViewState } from "./permalink";
+import { PANEL_IDS } from "../plots/catalog";
+
+export const view = atom<ViewState>(emptyState());
+export const variantsInfo = atom<VariantsInfo | null>(null);
+export const notices = atom<string[]>([]);
+export const busy = atom<number>(0);
+
+export function notify(...msgs: string[]): void {
+  if (msgs.length) notices.set([...notices.get(), ...msgs]);
+}
+
+export function decodeOptions(): DecodeOptions {
+  const info = variantsInfo.get();
+  return {
+    presets: info?.presets.map((p) => p.name),
+    schema: info?.param_schema,
+    panelIds: PANEL_IDS,
+  };
+}
+
+/** The URL for a state: the current path (/ or /s/{slug}) plus the encoded hash. */
+export function urlFor(state: ViewState, path = location.pathname): string {
+  return state.log_id ? `${path}#${encode(state)}` : path;
+}
+
+/**
+ * Change the view. `push` adds a history entry (discrete actions: open a log, add a variant);
+ * otherwise the current entry is replaced (zoom, pan, cursor), so back/forward walk actions.
+ */
+export function commit(next: ViewState, opts: { push?: boolean; path?: string } = {}): void {
+  const url = urlFor(next, opts.path ?? location.pathname);
+  const here = location.pathname + location.hash;
+  if (url !== here) {
+    if (opts.push) history.pushState(null, "", url);
+    else history.replaceState(null, "", url);
+  }
+  view.set(next);
+}
+
+export function stateFromHash(): { state: ViewState; notices: string[] } {
+  return decode(location.hash, decodeOptions());
+}
+
+export function withBusy<T>(p: Promise<T>): Promise<T> {
+  busy.update((n) => n + 1);
+  return p.finally(() => busy.update((n) => n - 1));
+}
