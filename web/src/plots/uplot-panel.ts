@@ -132,7 +132,7 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       },
       axes: [
         { stroke: axisStroke, grid: { stroke: grid, width: 1 }, ticks: { stroke: grid }, size: 28 },
-        { stroke: axisStroke, grid: { stroke: grid, width: 1 }, ticks: { stroke: grid }, size: 56, values: (_u, vals) => vals.map((v) => fmtVal(v)) },
+        { stroke: axisStroke, grid: { stroke: grid, width: 1 }, ticks: { stroke: grid }, size: 60 },
       ],
       cursor: {
         sync: { key: opts.syncKey, setSeries: false },

@@ -154,7 +154,8 @@ export function sanitize(raw: unknown, opts: DecodeOptions = {}): Decoded {
         if (opts.panelIds && !opts.panelIds.includes(p)) notices.push(`ignored unknown panel "${p}"`);
         else if (!ids.includes(p)) ids.push(p);
       }
-      state.panels = ids;
+      // An empty list means "the defaults" (the server stores [] for them).
+      state.panels = ids.length ? ids : null;
     } else notices.push("ignored a malformed panel list");
   }
 
@@ -223,7 +224,7 @@ export function toRecord(state: ViewState): Record<string, unknown> {
     t0: state.t0,
     t1: state.t1,
     cursor: state.cursor,
-    panels: state.panels,
+    panels: state.panels ?? [],
     ui: { ...state.ui },
   };
 }

@@ -81,7 +81,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     h("button", { class: "ghost", title: "pan right (→)", onclick: () => pan(0.25) }, "▶▶"),
     h("button", { class: "ghost", title: "whole log (Home / double-click)", testid: "reset-zoom", onclick: () => resetZoom() }, "⤢"),
     playBtn,
-    h("button", { class: "ghost", title: "step the cursor (. and ,)", testid: "step", onclick: () => step(1) }, "⏭"),
+    h("button", { class: "ghost", title: "step the cursor (. and ,)", testid: "step", onclick: () => step(1) }, "▶|"),
     h("label", { class: "small", title: "show rmat ×16384 (MatrixPilot's RMAX)" }, rmaxBox, " ×RMAX"),
     h("label", { class: "small" }, xyBox, " XY"),
     h("button", { class: "ghost", testid: "export-png", onclick: () => exportPng() }, "PNG"),
@@ -141,7 +141,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   };
   const togglePlay = () => {
     playing = !playing;
-    playBtn.textContent = playing ? "⏸" : "▶";
+    playBtn.textContent = playing ? "❙❙" : "▶";
     if (!playing) return;
     let last = performance.now();
     const tick = (now: number) => {
@@ -373,7 +373,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     const s = view.get();
     const cols: [keyof NonNullable<import("../api/types").RunMetrics>, string][] = [
       ["tilt_rmse_deg", "tilt RMSE °"], ["tilt_max_deg", "tilt max °"], ["heading_rmse_deg", "heading RMSE °"],
-      ["heading_max_deg", "heading max °"], ["recover_s", "recover s"], ["spin_end_s", "spin end s"],
+      ["heading_max_deg", "heading max °"], ["recover_s", "recover s"],
     ];
     const rows = s.variants.map((v) => {
       const entry = data?.run(v);
@@ -389,8 +389,14 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       h("table", { class: "metrics-table", testid: "metrics-table" },
         h("thead", {}, h("tr", {}, h("th", {}, "variant"), ...cols.map(([, label]) => h("th", {}, label)), h("th", {}, "run"))),
         h("tbody", {}, ...rows)),
+      spinEndNote(),
       ...(log && !log.has_truth ? [h("p", { class: "small muted" }, "This log has no ground truth: error metrics are not available.")] : []),
     );
+  };
+
+  const spinEndNote = () => {
+    const m = view.get().variants.map((v) => data?.run(v).metrics?.spin_end_s).find((x) => x !== null && x !== undefined);
+    return h("p", { class: "small muted" }, m !== undefined ? `Recovery is timed from the end of the last spin, t = ${fmtNum(m, 1)} s (tilt error back under 2°).` : "");
   };
 
   // ---- load a log -----------------------------------------------------------------
