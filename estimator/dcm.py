@@ -70,18 +70,24 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
     m_hist = hist_t.shape[0]
     Rm = np.empty(9)
     rad2deg = 180.0 / math.pi
-    n = t.shape[0]
-    for k in range(n):
+    lo, hi = 1.0 - clamp, 1.0 + clamp
+    # The state lives in scalars during the loop (registers, not memory: the loop is
+    # latency-bound on the chain R -> error -> feedback -> R) and goes back to the arrays after.
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8]
+    wi0, wi1, wi2 = w_i[0], w_i[1], w_i[2]
+    wp0, wp1, wp2 = w_p[0], w_p[1], w_p[2]
+    g0, g1, g2 = gain[0], gain[1], gain[2]
+    ey0, ey1, ey2 = e_yaw[0], e_yaw[1], e_yaw[2]
+    for k in range(t.shape[0]):
         gx, gy, gz = gyro[k, 0], gyro[k, 1], gyro[k, 2]
         # 1. spin: the raw gyro magnitude
         spin = math.sqrt(gx * gx + gy * gy + gz * gz)
         dt = t[k] - t_prev if started != 0.0 else 0.0
-        # 2. corrected rate and 3. rotation update
-        tx = (gain[0] * gx + w_i[0] + w_p[0]) * dt
-        ty = (gain[1] * gy + w_i[1] + w_p[1]) * dt
-        tz = (gain[2] * gz + w_i[2] + w_p[2]) * dt
-        r0, r1, r2, r3, r4, r5, r6, r7, r8 = R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8]
-        if update == 2:  # exact: R <- R exp([θ]x) (Rodrigues)
+        # 2. corrected rate, 3. rotation update
+        tx = (g0 * gx + wi0) * dt + wp0 * dt
+        ty = (g1 * gy + wi1) * dt + wp1 * dt
+        tz = (g2 * gz + wi2) * dt + wp2 * dt
+        if update == 2:  # exact: R <- R exp([θ]x) (Rodrigues), M = I + a K + b K², K = [θ]x
             th2 = tx * tx + ty * ty + tz * tz
             if th2 < 0.09:  # |θ| < 0.3 rad: Taylor series, error < 2e-13
                 a = 1.0 - th2 / 6.0 * (1.0 - th2 / 20.0 * (1.0 - th2 / 42.0 * (1.0 - th2 / 72.0)))
@@ -92,7 +98,6 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
                 th = math.sqrt(th2)
                 a = math.sin(th) / th
                 b = (1.0 - math.cos(th)) / th2
-            # M = I + a K + b K^2, K = [θ]x
             m00 = 1.0 - b * (ty * ty + tz * tz)
             m11 = 1.0 - b * (tx * tx + tz * tz)
             m22 = 1.0 - b * (tx * tx + ty * ty)
@@ -102,22 +107,25 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
             m20 = -a * ty + b * tx * tz
             m12 = -a * tx + b * ty * tz
             m21 = a * tx + b * ty * tz
+            x0 = r0 * m00 + r1 * m10 + r2 * m20
+            x1 = r0 * m01 + r1 * m11 + r2 * m21
+            x2 = r0 * m02 + r1 * m12 + r2 * m22
+            y0 = r3 * m00 + r4 * m10 + r5 * m20
+            y1 = r3 * m01 + r4 * m11 + r5 * m21
+            y2 = r3 * m02 + r4 * m12 + r5 * m22
         else:
             if update == 1:  # tan boost: θ(1 + |θ|²/3)
-                s = 1.0 + (tx * tx + ty * ty + tz * tz) / 3.0
+                s = 1.0 + (tx * tx + ty * ty + tz * tz) * (1.0 / 3.0)
                 tx *= s
                 ty *= s
                 tz *= s
-            m00, m11, m22 = 1.0, 1.0, 1.0
-            m01, m10 = -tz, tz
-            m02, m20 = ty, -ty
-            m12, m21 = -tx, tx
-        x0 = r0 * m00 + r1 * m10 + r2 * m20
-        x1 = r0 * m01 + r1 * m11 + r2 * m21
-        x2 = r0 * m02 + r1 * m12 + r2 * m22
-        y0 = r3 * m00 + r4 * m10 + r5 * m20
-        y1 = r3 * m01 + r4 * m11 + r5 * m21
-        y2 = r3 * m02 + r4 * m12 + r5 * m22
+            # rows times (I + [θ]x): r + r x θ
+            x0 = r0 + (r1 * tz - r2 * ty)
+            x1 = r1 + (r2 * tx - r0 * tz)
+            x2 = r2 + (r0 * ty - r1 * tx)
+            y0 = r3 + (r4 * tz - r5 * ty)
+            y1 = r4 + (r5 * tx - r3 * tz)
+            y2 = r5 + (r3 * ty - r4 * tx)
         # 4. renormalize (paper eq. 18-21): only rows X and Y are needed, Z = X x Y
         e = 0.5 * (x0 * y0 + x1 * y1 + x2 * y2)
         ax0, ax1, ax2 = x0 - e * y0, x1 - e * y1, x2 - e * y2
@@ -131,61 +139,69 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
         r0, r1, r2 = ax0 * sx, ax1 * sx, ax2 * sx
         r3, r4, r5 = ay0 * sy, ay1 * sy, ay2 * sy
         r6, r7, r8 = az0 * sz, az1 * sz, az2 * sz
-        R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8] = r0, r1, r2, r3, r4, r5, r6, r7, r8
         if mag_comp != 0:
-            head = (head + 1) % m_hist
+            head += 1
+            if head == m_hist:
+                head = 0
             if count < m_hist:
                 count += 1
             hist_t[head] = t[k]
-            for q in range(9):
-                hist_R[head, q] = R[q]
-        # 5. roll-pitch error: g_b x R[2,:], g_b = -accel (g)
+            hist_R[head, 0], hist_R[head, 1], hist_R[head, 2] = r0, r1, r2
+            hist_R[head, 3], hist_R[head, 4], hist_R[head, 5] = r3, r4, r5
+            hist_R[head, 6], hist_R[head, 7], hist_R[head, 8] = r6, r7, r8
+        # 5. roll-pitch error: g_b x R[2,:], g_b = -accel (g); R[2,:] = sz·az, so the
+        #    cross product with az runs beside sz (shorter chain), scaled after
         bx, by, bz = -accel[k, 0], -accel[k, 1], -accel[k, 2]
-        erx = by * r8 - bz * r7
-        ery = bz * r6 - bx * r8
-        erz = bx * r7 - by * r6
+        erx = (by * az2 - bz * az1) * sz
+        ery = (bz * az0 - bx * az2) * sz
+        erz = (bx * az1 - by * az0) * sz
         # 6. yaw error from the magnetometer, at each new reading, held in between
         if mag_new[k] != 0:
             mx, my, mz = mag[k, 0], mag[k, 1], mag[k, 2]
             if mag_comp != 0:
                 _lagged_attitude(hist_t, hist_R, head, count, t[k] - latency, Rm)
             else:
-                for q in range(9):
-                    Rm[q] = R[q]
+                Rm[0], Rm[1], Rm[2], Rm[3], Rm[4], Rm[5] = r0, r1, r2, r3, r4, r5
             bex = Rm[0] * mx + Rm[1] * my + Rm[2] * mz
             bey = Rm[3] * mx + Rm[4] * my + Rm[5] * mz
             hn = math.sqrt(bex * bex + bey * bey)
             if hn > 0.0:
                 e_h = (bex * north_y - bey * north_x) / hn
-                e_yaw[0], e_yaw[1], e_yaw[2] = e_h * r6, e_h * r7, e_h * r8
+                ey0, ey1, ey2 = e_h * r6, e_h * r7, e_h * r8
         # 7. PI feedback with the optional spin boost and dizzy-proof integrator freeze
         f = 1.0
         if gain_boost != 0 and spin > boost_lo:
             f = (spin if spin < boost_hi else boost_hi) / boost_lo
-        w_p[0] = f * (kp_rp * erx + kp_yaw * e_yaw[0])
-        w_p[1] = f * (kp_rp * ery + kp_yaw * e_yaw[1])
-        w_p[2] = f * (kp_rp * erz + kp_yaw * e_yaw[2])
+        fk, fky = f * kp_rp, f * kp_yaw
+        wp0 = fk * erx + fky * ey0
+        wp1 = fk * ery + fky * ey1
+        wp2 = fk * erz + fky * ey2
         if not (dizzy_proof != 0 and spin >= cutoff):
-            w_i[0] += dt * (ki_rp * erx + ki_yaw * e_yaw[0])
-            w_i[1] += dt * (ki_rp * ery + ki_yaw * e_yaw[1])
-            w_i[2] += dt * (ki_rp * erz + ki_yaw * e_yaw[2])
+            ki, kiy = dt * ki_rp, dt * ki_yaw
+            wi0 += ki * erx + kiy * ey0
+            wi1 += ki * ery + kiy * ey1
+            wi2 += ki * erz + kiy * ey2
         # 8. gyro gain calibration
         if autocal != 0 and spin > cal_min:
             c = dt * inv_tau / (spin * spin)
-            for q in range(3):
-                g = gain[q] + c * gyro[k, q] * w_p[q]
-                lo, hi = 1.0 - clamp, 1.0 + clamp
-                gain[q] = lo if g < lo else (hi if g > hi else g)
+            g0 = min(max(g0 + c * gx * wp0, lo), hi)
+            g1 = min(max(g1 + c * gy * wp1, lo), hi)
+            g2 = min(max(g2 + c * gz * wp2, lo), hi)
         out[0, k], out[1, k], out[2, k] = r0, r1, r2
         out[3, k], out[4, k], out[5, k] = r3, r4, r5
         out[6, k], out[7, k], out[8, k] = r6, r7, r8
-        out[9, k], out[10, k], out[11, k] = w_i[0], w_i[1], w_i[2]
-        out[12, k], out[13, k], out[14, k] = w_p[0], w_p[1], w_p[2]
-        out[15, k], out[16, k], out[17, k] = gain[0], gain[1], gain[2]
+        out[9, k], out[10, k], out[11, k] = wi0, wi1, wi2
+        out[12, k], out[13, k], out[14, k] = wp0, wp1, wp2
+        out[15, k], out[16, k], out[17, k] = g0, g1, g2
         out[18, k] = spin * rad2deg
         out[19, k] = f
         out[20, k], out[21, k], out[22, k] = erx, ery, erz
-        out[23, k], out[24, k], out[25, k] = e_yaw[0], e_yaw[1], e_yaw[2]
+        out[23, k], out[24, k], out[25, k] = ey0, ey1, ey2
         t_prev = t[k]
         started = 1.0
+    R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8] = r0, r1, r2, r3, r4, r5, r6, r7, r8
+    w_i[0], w_i[1], w_i[2] = wi0, wi1, wi2
+    w_p[0], w_p[1], w_p[2] = wp0, wp1, wp2
+    gain[0], gain[1], gain[2] = g0, g1, g2
+    e_yaw[0], e_yaw[1], e_yaw[2] = ey0, ey1, ey2
     misc[0], misc[1], misc[2], misc[3] = t_prev, started, float(head), float(count)
