@@ -46,9 +46,10 @@ def test_orthonormalize_gives_a_rotation(theta: np.ndarray, noise: list[float]) 
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-179, 179), st.floats(-85, 85), st.floats(0, 359.9))
 def test_euler_round_trip(roll: float, pitch: float, heading: float) -> None:
-    np.testing.assert_allclose(
-        euler_deg(from_euler_deg(roll, pitch, heading)), [roll, pitch, heading], atol=1e-8
-    )
+    got = euler_deg(from_euler_deg(roll, pitch, heading))
+    np.testing.assert_allclose(got[:2], [roll, pitch], atol=1e-8)
+    assert 0.0 <= got[2] < 360.0
+    assert abs((got[2] - heading + 180.0) % 360.0 - 180.0) < 1e-8
 
 
 @settings(max_examples=100, deadline=None)
