@@ -162,3 +162,18 @@ def test_mag_latency_lag_and_compensation() -> None:
 
 def test_mag_latency_lag_at_500_dps() -> None:
     assert math.degrees(theory.mag_latency_lag(500 * DEG, 0.085)) == pytest.approx(42.5)
+
+
+@pytest.mark.parametrize("latency_s", [0.0625, 0.085, 0.2])
+def test_latency_compensation_interpolates_any_latency(latency_s: float) -> None:
+    """Sub-sample latencies (0.0625 s = 2.5 samples at 40 Hz), irregular sample times and
+    4 Hz magnetometer rows: compensation still lines the heading up."""
+    log = simulate("strobe", overrides={**QUIET, "mag_latency_s": latency_s, "jitter_s": 0.004})
+    assert np.ptp(np.diff(log.t)) > 0.01  # really irregular
+    sel = window(log, 36.5, 39.6)
+    plain = replace(PRESETS["boosted"], update="exact", mag_latency_s=latency_s)
+    lagging = run_variant(log, plain).series["heading_err_deg"][sel]
+    aligned = run_variant(log, replace(plain, mag_latency_comp=True)).series["heading_err_deg"][sel]
+    spin = abs(log.gyro[sel][:, 2].mean())
+    assert -lagging.mean() == pytest.approx(math.degrees(spin * latency_s), rel=0.03)
+    assert np.abs(aligned).max() < 1.0
