@@ -24,6 +24,7 @@ from estimator.importers import (
     openlog_csv,
     ulog,
 )
+from estimator.importers._source import source_bytes
 from estimator.log import ImuLog
 
 logger = logging.getLogger(__name__)
@@ -103,15 +104,8 @@ def detect_format(head: bytes, filename: str | None = None) -> str:
 
 
 def _bytes_of(source: str | Path | bytes | IO[bytes]) -> tuple[bytes, str | None]:
-    if isinstance(source, (str, Path)):
-        path = Path(source)
-        try:
-            return path.read_bytes(), path.name
-        except OSError as exc:
-            raise LogFormatError(f"cannot read {path.name!r}: {exc.strerror or exc}") from None
-    if isinstance(source, (bytes, bytearray, memoryview)):
-        return bytes(source), None
-    return source.read(), getattr(source, "name", None)
+    data, name = source_bytes(source)
+    return data, name or None
 
 
 def read_log(

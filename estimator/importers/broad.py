@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from estimator.errors import LogFormatError
 from estimator.frames import C_WND_ENU, quat_wxyz_to_matrix
+from estimator.importers._source import source_bytes
 from estimator.log import ImuLog, check_time
 
 logger = logging.getLogger(__name__)
@@ -171,12 +172,7 @@ def read(
     Raises:
         LogFormatError: not HDF5, truncated, or a dataset missing / of the wrong shape.
     """
-    if isinstance(source, (str, Path)):
-        data, name = Path(source).read_bytes(), Path(source).name
-    elif isinstance(source, bytes):
-        data, name = source, ""
-    else:
-        data, name = source.read(), ""
+    data, name = source_bytes(source)
     if not data:
         raise LogFormatError("the file is empty")
     if not sniff(data[:4096]):

@@ -11,9 +11,7 @@ Header keys understood: ``gyro_units`` (rad/s | deg/s), ``accel_units`` (g | m/s
 
 from __future__ import annotations
 
-import io
 import math
-import re
 from pathlib import Path
 from typing import IO
 
@@ -21,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from estimator.errors import LogFormatError
+from estimator.importers._source import read_string_table, source_bytes
 from estimator.log import RMAT_NAMES, SENSOR_COLUMNS, TRUE_RMAT_NAMES, ImuLog, check_time
 
 G0 = 9.80665  # m/s^2 per g
@@ -109,24 +108,7 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
     meta, n_comment = _split_header(text)
     header_line = n_comment + 1
     try:
-        df = pd.read_csv(
-            io.StringIO(text),
-            skiprows=n_comment,
-            skipinitialspace=True,
-            dtype=str,
-            keep_default_na=False,
-            na_values=[""],
-            skip_blank_lines=True,
-        )
-    except pd.errors.ParserError as exc:
-        found = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
-        if found:
-            want, line, saw = (int(x) for x in found.groups())
-            raise LogFormatError(
-                f"expected {want} comma-separated fields, found {saw}",
-                line=n_comment + line,
-            ) from None
-        raise LogFormatError(f"malformed CSV: {exc}".replace("\n", " ")) from None
+        df = read_string_table(text, skiprows=n_comment)
     except pd.errors.EmptyDataError:
         raise LogFormatError("the file has no header row", line=header_line) from None
     df.columns = [str(c).strip() for c in df.columns]
@@ -206,13 +188,7 @@ def parse_text(text: str, *, name: str = "") -> ImuLog:
 def read(source: str | Path | bytes | IO[bytes], *, mapping: dict | None = None) -> ImuLog:
     """Read a dizzy CSV from a path, bytes or a binary file object."""
     del mapping  # the canonical format needs none
-    if isinstance(source, (str, Path)):
-        data = Path(source).read_bytes()
-        name = Path(source).name
-    elif isinstance(source, bytes):
-        data, name = source, ""
-    else:
-        data, name = source.read(), ""
+    data, name = source_bytes(source)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

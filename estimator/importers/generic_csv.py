@@ -34,7 +34,6 @@ Choices (documented behaviour):
 
 from __future__ import annotations
 
-import io
 import math
 import re
 from pathlib import Path
@@ -45,6 +44,7 @@ import numpy.typing as npt
 import pandas as pd
 
 from estimator.errors import LogFormatError, UnknownFormatError
+from estimator.importers._source import read_string_table, source_bytes
 from estimator.log import ImuLog, check_time
 
 FloatArray = npt.NDArray[np.float64]
@@ -349,25 +349,7 @@ def _read_table(text: str, warnings: list[str]) -> tuple[pd.DataFrame, npt.NDArr
     header_idx, delim = _split_lines(text)
     text = _drop_cut_last_line(text, header_idx, delim, warnings)
     try:
-        df = pd.read_csv(
-            io.StringIO(text),
-            skiprows=header_idx,
-            sep=delim,
-            dtype=str,
-            skipinitialspace=True,
-            keep_default_na=False,
-            na_values=[""],
-            skip_blank_lines=False,
-            comment=None,
-        )
-    except pd.errors.ParserError as exc:
-        found = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
-        if found:
-            want, line, saw = (int(x) for x in found.groups())
-            raise LogFormatError(
-                f"expected {want} fields, found {saw}", line=header_idx + line
-            ) from None
-        raise LogFormatError(f"malformed CSV: {exc}".replace("\n", " ")) from None
+        df = read_string_table(text, skiprows=header_idx, sep=delim, skip_blank_lines=False)
     except pd.errors.EmptyDataError:
         raise LogFormatError("the file has no header row", line=header_idx + 1) from None
     df.columns = [str(c).strip() for c in df.columns]
@@ -461,12 +443,7 @@ def read(
     Returns:
         ``ImuLog`` in the canonical frame and units (gyro rad/s, accel g, udb body axes).
     """
-    if isinstance(source, (str, Path)):
-        data, name = Path(source).read_bytes(), Path(source).name
-    elif isinstance(source, bytes):
-        data, name = source, ""
-    else:
-        data, name = source.read(), ""
+    data, name = source_bytes(source)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:

@@ -37,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from estimator.errors import LogFormatError
+from estimator.importers._source import source_bytes
 from estimator.log import ImuLog
 
 FloatArray = npt.NDArray[np.float64]
@@ -241,12 +242,7 @@ def read(
         LogFormatError: binary data, no F2 lines, or a malformed field (line and field named).
     """
     del mapping  # fixed layout
-    if isinstance(source, (str, Path)):
-        data, name = Path(source).read_bytes(), Path(source).name
-    elif isinstance(source, bytes):
-        data, name = source, ""
-    else:
-        data, name = source.read(), ""
+    data, name = source_bytes(source)
     if not data.strip():
         raise LogFormatError("the file is empty")
     if b"\x00" in data:

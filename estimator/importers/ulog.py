@@ -34,6 +34,7 @@ from pyulog import ULog
 
 from estimator.errors import LogFormatError
 from estimator.frames import C_UDB_FRD, C_WND_NED, quat_wxyz_to_matrix
+from estimator.importers._source import source_bytes
 from estimator.log import ImuLog
 
 logger = logging.getLogger(__name__)
@@ -168,12 +169,7 @@ def read(
     Raises:
         LogFormatError: not a ULog, truncated header, or no usable ``sensor_combined``.
     """
-    if isinstance(source, (str, Path)):
-        data, name = Path(source).read_bytes(), Path(source).name
-    elif isinstance(source, bytes):
-        data, name = source, ""
-    else:
-        data, name = source.read(), ""
+    data, name = source_bytes(source)
     if not data:
         raise LogFormatError("the file is empty")
     if not sniff(data):
