@@ -174,3 +174,18 @@ def test_console_entry_point_runs_as_a_process(strobe_csv: Path) -> None:
     assert (
         proc.returncode == 2 and "unknown variant" in proc.stderr and "Traceback" not in proc.stderr
     )
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (["nosuch"], "nosuch"),
+        (["strobe", "--set", "rpmm=3"], "rpmm"),
+        (["strobe", "--set", "rpm=fast"], "rpm"),
+    ],
+)
+def test_simulate_bad_input_exits_2(tmp_path: Path, capsys, args: list[str], fragment: str) -> None:
+    out = tmp_path / "x.csv"
+    assert main(["simulate", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.count("\n") == 1 and not out.exists()
