@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-
 from conftest import SAMPLE_LOGS
 
 pytestmark = pytest.mark.browser

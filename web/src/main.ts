@@ -133,6 +133,7 @@ window.addEventListener("popstate", () => {
   if (!slug && location.hash.length > 1) {
     const dec = stateFromHash();
     if (dec.state.log_id) {
+      notify(...dec.notices);
       view.set(dec.state);
       if (mode !== "compare") show("compare");
       return;

@@ -127,7 +127,7 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       series,
       legend: { show: true, live: true },
       scales: {
-        x: { time: false, auto: false, range: (_u, min, max) => (win ? [win[0], win[1]] : [min, max]) },
+        x: { time: false, auto: false },
         y: spec.yRange ? { range: () => scaledRange(spec.yRange!, yNote) } : { auto: true },
       },
       axes: [
@@ -158,7 +158,13 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       },
     };
     const aligned = [d.t, ...d.lines.map((l) => l.values)] as uPlot.AlignedData;
-    plot = new uPlot(options, aligned, body);
+    applying = true; // construction sets the scale to the data's range: not a user action
+    try {
+      plot = new uPlot(options, aligned, body);
+      if (win) plot.setScale("x", { min: win[0], max: win[1] });
+    } finally {
+      applying = false;
+    }
     bindGestures(plot);
   };
 

@@ -122,11 +122,16 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   const setCursor = (t: number | null) => { if (view.get().cursor !== t) commit({ ...view.get(), cursor: t }); };
 
   let cursorTimer: number | undefined;
+  let hoverCursor: number | null = null;
   const onPanelCursor = (t: number | null) => {
     xy?.setCursor(t);
     if (t === null) return;
     window.clearTimeout(cursorTimer);
-    cursorTimer = window.setTimeout(() => setCursor(Number(t.toPrecision(9))), 250);
+    cursorTimer = window.setTimeout(() => {
+      // The panels already show a hovered cursor: remember it so onState does not move them.
+      hoverCursor = Number(t.toPrecision(9));
+      setCursor(hoverCursor);
+    }, 250);
   };
 
   const step = (dir: number) => {
@@ -486,7 +491,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       applyWindow();
       if (needFetch()) scheduleFetch();
     }
-    if (p.cursor !== s.cursor) {
+    if (p.cursor !== s.cursor && s.cursor !== hoverCursor) {
       for (const panel of panels) panel.setCursor(s.cursor);
       xy?.setCursor(s.cursor);
     }
