@@ -14,6 +14,12 @@ ESTIMATOR_MAY_IMPORT = {
     "h5py",
     "pyulog",
     "pyarrow",
+    "vqf",
+    "imufusion",
+    "dask",
+    "distributed",
+    "tqdm",
+    "matplotlib",
     "estimator",
 }
 ESTIMATOR_NEVER = {"server", "fastapi", "starlette", "uvicorn", "viser"}
