@@ -71,9 +71,7 @@ class ViewerHub:
         if self._server is not None:
             return
         server = viser.ViserServer(host=self._host, port=self._port, verbose=False)
-        server.gui.configure_theme(
-            control_layout="collapsible", show_logo=False, show_share_button=False
-        )
+        server.gui.configure_theme(show_logo=False, show_share_button=False)
         infra = server._websock_server  # the connection level: it sees each request's path
         infra.on_client_connect(self._on_connection)
         infra.on_client_disconnect(self._on_connection_closed)
