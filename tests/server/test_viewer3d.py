@@ -155,7 +155,7 @@ def test_the_relay_passes_the_subprotocol_and_the_scene_arrives(
         time.sleep(0.01)
 
 
-def test_a_version_mismatch_is_refused_with_vísers_close_code(
+def test_a_version_mismatch_is_refused_with_visers_close_code(
     http: httpx.Client, base: str
 ) -> None:
     scene = create(http, "strobe:full")
@@ -228,27 +228,24 @@ def test_boards_match_the_runs_attitudes_at_a_set_time(
     log = data.logs["strobe"]
     k = 1400  # 35.0 s: spinning at 78 RPM, the variants disagree by tens of degrees
 
-    async def go() -> list[dict[str, Any]]:
+    async def go() -> tuple[list[dict[str, Any]], dict[str, np.ndarray]]:
         client = await open_view(base, token)
         wait_for_clients(hub, token)
         r = http.put(f"/api/scenes/{token}/time", json={"t": float(log.t[k])})
         assert r.status_code == 200 and r.json()["t"] == pytest.approx(log.t[k])
         frame = await client.read_until(lambda m: m["type"] == "SetOrientationMessage")
+        # read back through the server's scene handles of this client
+        (view,) = hub.client_scenes(token)
+        shown = {key: np.asarray(h.wxyz, dtype=np.float64) for key, h in view.frames.items()}
         await client.ws.close()
-        return frame
+        return frame, shown
 
-    frame = asyncio.run(go())
+    frame, wxyz = asyncio.run(go())
     # one atomic update: every board's and ghost's orientation in the same websocket frame
     oriented = {m["name"] for m in frame if m["type"] == "SetOrientationMessage"}
     assert oriented == {f"/body{i}" for i in range(8)} | {f"/ghost{i}" for i in range(1, 8)}
-    view = hub.client_scenes(token)[0] if hub.client_scenes(token) else None
-    spec = hub.scene(token)
-    assert spec.time_s == pytest.approx(log.t[k])
-    # read back through the server's scene handles (kept until the disconnect is processed,
-    # so rebuild from the hub's own spec if the client already left)
-    wxyz = {b.key: b.wxyz_at(spec.time_s) for b in spec.bodies}
-    if view is not None:
-        wxyz = {key: np.asarray(h.wxyz) for key, h in view.frames.items()}
+    assert hub.scene(token).time_s == pytest.approx(log.t[k])
+    assert set(wxyz) == {"truth"} | {f"run:strobe:{p}" for p in presets}
     spread = []
     for key, q in wxyz.items():
         R_shown = quat_wxyz_to_matrix(np.asarray(q))
