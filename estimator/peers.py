@@ -24,9 +24,13 @@ Sample rate. VQF's filter coefficients assume one fixed sample time: it gets the
 median dt (a jittery log is replayed as if uniform; a warning is logged when the spread of
 dt exceeds 5 %). Fusion is given each sample's own dt when the log is not uniform.
 
-Magnetometer. Rows without a new reading (NaN) hold the last reading (zero-order hold), the
-rows before the first reading take the first reading, so the libraries' time constants keep
-their meaning in seconds.
+Magnetometer. VQF skips an all-zero magnetometer sample, so for ``vqf`` rows without a new
+reading (NaN) become zeros and VQF is told the readings' own sample time (the median
+interval between them), so ``tau_mag_s`` keeps its meaning for a 4 Hz magnetometer on a
+40 Hz log. ``offlineVQF`` and Fusion use a reading at every sample (Fusion's magnetic
+rejection misfires on a mostly-zero stream), so for them the last reading is held
+(zero-order hold, as x-io's own example data does); while turning fast a held reading is
+stale by up to one reading interval, which costs them heading accuracy on slow magnetometers.
 """
 
 from __future__ import annotations
@@ -234,13 +238,35 @@ def sample_time(t: FloatArray) -> float:
     return ts
 
 
-def _body_inputs(log: ImuLog, use_mag: bool) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+def zeroed_mag(mag: FloatArray | None) -> tuple[FloatArray | None, float | None]:
+    """(N, 3) magnetometer with zeros where there is no new reading, and the median interval
+    between readings (s as index steps: multiply by dt); ``(None, None)`` without readings."""
+    if mag is None:
+        return None, None
+    new = np.isfinite(mag).all(axis=1) & (np.abs(np.nan_to_num(mag)).sum(axis=1) > 0)
+    if not new.any():
+        return None, None
+    steps = np.diff(np.flatnonzero(new))
+    return np.where(new[:, None], np.nan_to_num(mag), 0.0), float(
+        np.median(steps)
+    ) if steps.size else 1.0
+
+
+def _body_inputs(
+    log: ImuLog, use_mag: bool, *, hold: bool
+) -> tuple[FloatArray, FloatArray, FloatArray | None, float]:
+    """gyro (rad/s), accel (g) and mag in rfu axes, and the mag interval in samples."""
     log.require_replayable()
     assert log.gyro is not None and log.accel is not None
     gyr = np.ascontiguousarray(log.gyro @ C_RFU_UDB.T)
     acc = np.ascontiguousarray(log.accel @ C_RFU_UDB.T)  # specific force, g, +1 up at rest
-    mag = held_mag(log.mag, log.n_samples) if use_mag else None
-    return gyr, acc, None if mag is None else np.ascontiguousarray(mag @ C_RFU_UDB.T)
+    mag, steps = None, 1.0
+    if use_mag and hold:
+        mag = held_mag(log.mag, log.n_samples)
+    elif use_mag:
+        mag, mag_steps = zeroed_mag(log.mag)
+        steps = mag_steps or 1.0
+    return gyr, acc, None if mag is None else np.ascontiguousarray(mag @ C_RFU_UDB.T), steps
 
 
 def _result(
@@ -263,13 +289,14 @@ def run_vqf(log: ImuLog, params: VqfParams | None = None, *, offline: bool = Fal
     import vqf
 
     params = params or VqfParams()
-    gyr, acc, mag = _body_inputs(log, params.use_mag)
+    gyr, acc, mag, mag_steps = _body_inputs(log, params.use_mag, hold=offline)
     acc = np.ascontiguousarray(acc * G0_M_S2)
     ts = sample_time(log.t)
     if offline:
         out = vqf.offlineVQF(gyr, acc, mag, ts, params.library_params())
     else:
-        out = vqf.VQF(ts, **params.library_params()).updateBatch(gyr, acc, mag)
+        vqf_filter = vqf.VQF(ts, -1.0, ts * mag_steps, **params.library_params())
+        out = vqf_filter.updateBatch(gyr, acc, mag)
     quat = out["quat9D"] if mag is not None else out["quat6D"]
     extra: dict[str, Any] = {
         **{f"bias_{a}": out["bias"] @ C_RFU_UDB[i] for i, a in enumerate("xyz")},
@@ -304,7 +331,7 @@ def run_fusion(log: ImuLog, params: FusionParams | None = None) -> PeerResult:
     import imufusion
 
     params = params or FusionParams()
-    gyr, acc, mag = _body_inputs(log, params.use_mag)
+    gyr, acc, mag, _ = _body_inputs(log, params.use_mag, hold=True)
     gyr_dps = np.degrees(gyr)
     n = log.n_samples
     ts = sample_time(log.t)

@@ -17,7 +17,6 @@ ESTIMATOR_MAY_IMPORT = {
     "vqf",
     "imufusion",
     "dask",
-    "distributed",
     "tqdm",
     "matplotlib",
     "estimator",
