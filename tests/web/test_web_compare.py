@@ -49,8 +49,17 @@ def test_two_variants_draw_real_data(page, live_server, ready, shot) -> None:  #
 
     # The values drawn are the API's numbers for the same window.
     fetch = page.evaluate("window.__dizzy.lastFetch()")
-    run_id = next(r["run_id"] for r in page.evaluate("window.__dizzy.runs()") if r["name"] == "boosted")
-    q = urlencode({"names": "r6,r7,r8", "t0": fetch["t0"], "t1": fetch["t1"], "max_points": fetch["maxPoints"]})
+    run_id = next(
+        r["run_id"] for r in page.evaluate("window.__dizzy.runs()") if r["name"] == "boosted"
+    )
+    q = urlencode(
+        {
+            "names": "r6,r7,r8",
+            "t0": fetch["t0"],
+            "t1": fetch["t1"],
+            "max_points": fetch["maxPoints"],
+        }
+    )
     api = page.request.get(f"{live_server.url}/api/runs/{run_id}/series?{q}").json()
     i = rmat["labels"].index("boosted r6")
     first_api = next(v for v in api["series"]["r6"] if v is not None)
@@ -174,7 +183,9 @@ def test_share_link_reproduces_view(page, browser, live_server, ready, shot) -> 
         shared = other.evaluate("window.__dizzy.state()")
         assert shared["log_id"] == original["log_id"]
         assert shared["variants"] == original["variants"]
-        assert shared["t0"] == pytest.approx(original["t0"]) and shared["t1"] == pytest.approx(original["t1"])
+        assert shared["t0"] == pytest.approx(original["t0"]) and shared["t1"] == pytest.approx(
+            original["t1"]
+        )
         assert shared["ui"] == original["ui"]
         rmat = panel(other, "rmat_z")
         assert rmat["xRange"] == pytest.approx([100, 180], rel=1e-6)

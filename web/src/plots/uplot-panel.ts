@@ -9,7 +9,11 @@ import "uplot/dist/uPlot.min.css";
 import type { PanelSpec } from "./catalog";
 
 export interface PanelLine {
+  /** Full label ("boosted r6"), used by the test hook and PNG legend. */
   label: string;
+  /** Readout group (the variant's name; "" for log series) and the component's short name. */
+  group?: string;
+  short?: string;
   color: string;
   dash?: number[];
   values: (number | null)[];
@@ -90,14 +94,18 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
   const note = document.createElement("span");
   note.className = "panel-note";
   head.append(title, note);
+  const readout = document.createElement("div");
+  readout.className = "readout";
+  readout.dataset.testid = `readout-${spec.id}`;
   const body = document.createElement("div");
   body.className = "panel-body";
-  el.append(head, body);
+  el.append(head, readout, body);
 
   let yNote = opts.yNote;
+  let dashKey = "";
   const renderTitle = () => {
     title.textContent = spec.title;
-    note.textContent = [spec.unit, yNote].filter(Boolean).join(" ");
+    note.textContent = [spec.unit, yNote, dashKey].filter(Boolean).join("  ");
   };
   renderTitle();
 
@@ -125,7 +133,7 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       width, height: opts.height,
       pxAlign: false,
       series,
-      legend: { show: true, live: true },
+      legend: { show: false },
       scales: {
         x: { time: false, auto: false },
         y: spec.yRange ? { range: () => scaledRange(spec.yRange!, yNote) } : { auto: true },
@@ -150,6 +158,7 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
           }
         }],
         setCursor: [(u) => {
+          renderReadout(u.cursor.idx ?? null);
           if (programmaticCursor > 0) return;
           const left = u.cursor.left;
           if (left == null || left < 0) { opts.onCursor(null); return; }
@@ -166,6 +175,38 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       applying = false;
     }
     bindGestures(plot);
+  };
+
+  /** One compact line: per variant, its swatch, name and the value of each component at the cursor. */
+  const renderReadout = (idx: number | null) => {
+    if (!data) { readout.replaceChildren(); return; }
+    const t = idx !== null ? data.t[idx] : null;
+    const groups = new Map<string, PanelLine[]>();
+    for (const l of data.lines) {
+      const g = l.group ?? l.label;
+      if (!groups.has(g)) groups.set(g, []);
+      groups.get(g)!.push(l);
+    }
+    const parts: HTMLElement[] = [];
+    const tEl = document.createElement("span");
+    tEl.className = "ro-t";
+    tEl.textContent = t !== null && t !== undefined ? `t ${t.toFixed(3)} s` : "t –";
+    parts.push(tEl);
+    for (const [g, lines] of groups) {
+      const span = document.createElement("span");
+      span.className = "ro-group";
+      const sw = document.createElement("i");
+      sw.style.background = lines[0].color;
+      span.append(sw, `${g ? `${g} ` : ""}`);
+      for (const l of lines) {
+        const v = idx !== null ? l.values[idx] : null;
+        const b = document.createElement("b");
+        b.textContent = `${l.short ?? (g ? "" : l.label)}${l.short || !g ? " " : ""}${fmtVal(v)}`;
+        span.append(b);
+      }
+      parts.push(span);
+    }
+    readout.replaceChildren(...parts);
   };
 
   const bindGestures = (u: uPlot) => {
@@ -222,6 +263,13 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
         showAbsent(reason ?? "no data");
         return;
       }
+      renderReadout(null);
+      // Several variants x several components: colour = variant, dash = component.
+      const dashed = d.lines.filter((l) => l.group && l.short && l.dash);
+      const names = [...new Set(dashed.map((l) => l.short!))];
+      const marks = ["solid", "dashed", "dotted"];
+      const nextKey = names.length > 1 ? names.map((n, i) => `${n} ${marks[i % 3]}`).join(" · ") : "";
+      if (nextKey !== dashKey) { dashKey = nextKey; renderTitle(); }
       const sig = d.lines.map((l) => `${l.label}|${l.color}|${(l.dash ?? []).join(".")}`).join(";") + `|${yNote ?? ""}`;
       if (!plot || sig !== signature) {
         signature = sig;

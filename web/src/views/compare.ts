@@ -232,7 +232,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       const present = spec.series.filter((n) => resp?.series[n]);
       if (!resp || !present.length) return { data: null, absent: spec.absentReason };
       const lines: PanelLine[] = spec.series.map((n, i) => ({
-        label: spec.labels?.[i] ?? n, color: LOG_COLORS[i % LOG_COLORS.length],
+        label: spec.labels?.[i] ?? n, group: "", short: spec.labels?.[i] ?? n, color: LOG_COLORS[i % LOG_COLORS.length],
         values: scale(resp.series[n] ?? new Array<null>(resp.t.length).fill(null)),
       }));
       return { data: { t: resp.t, lines }, absent: null };
@@ -254,6 +254,8 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       const label = spec.labels?.[si] ?? n;
       lines.push({
         label: spec.sameForAllVariants ? label : `${v.name} ${label}`,
+        group: spec.sameForAllVariants ? "" : v.name,
+        short: spec.series.length > 1 || spec.sameForAllVariants ? label : "",
         color: spec.sameForAllVariants ? "#888888" : v.color,
         dash: spec.series.length > 1 ? dashFor(si) : undefined,
         values: scale(col),
