@@ -179,7 +179,7 @@ def build_client_scene(client: viser.ClientHandle, spec: SceneSpec) -> ClientSce
                 _add_turntable(scene, f"/body{i}")
         out.time_label = scene.add_label("/time", "", position=(0.0, -1.4, -0.7),
                                          anchor="top-center")  # fmt: skip
-    out.apply(spec.poses_at(spec.time_s), spec.time_s)
+        out.apply(spec.poses_at(spec.time_s), spec.time_s)  # same atomic update as the nodes
     return out
 
 

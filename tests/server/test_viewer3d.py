@@ -106,6 +106,9 @@ async def open_view(base: str, token: str) -> ViewerClient:
     await ws.send(msgspec.msgpack.encode(CAMERA.as_serializable_dict()))
     client = ViewerClient(ws)
     await client.read_until(lambda m: m.get("name") == "/time")
+    posed = ("SetOrientationMessage", "/body0")
+    if not any((m["type"], m.get("name")) == posed for m in client.messages):
+        await client.read_until(lambda m: (m["type"], m.get("name")) == posed)
     return client
 
 

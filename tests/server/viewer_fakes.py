@@ -13,13 +13,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import uvicorn
-from fastapi import FastAPI
+from fastapi import FastAPI, Request
+from fastapi.responses import JSONResponse
 
+from estimator.errors import DizzyError
 from estimator.importers import read_log
 from estimator.log import ImuLog
 from estimator.presets import PRESETS
 from estimator.run import run_variant
-from server.app import add_error_handlers
 from server.viewer3d import viewer_lifespan
 from server.viewer_routes import router
 from tests.conftest import SAMPLE_LOGS
@@ -73,7 +74,12 @@ def viewer_app(data: FakeViewerData, *, with_viser: bool = True) -> FastAPI:
     app = FastAPI(lifespan=lifespan if with_viser else None)
     app.state.viewer_data = data
     app.include_router(router)
-    add_error_handlers(app)
+
+    @app.exception_handler(DizzyError)
+    async def dizzy_error(_: Request, exc: DizzyError) -> JSONResponse:
+        # as server/app.py maps every DizzyError (NothingToStrobeError, ParamError ...)
+        return JSONResponse(status_code=422, content={"detail": str(exc)})
+
     return app
 
 
