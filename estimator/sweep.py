@@ -10,13 +10,16 @@ worker needs no access to the files). One task = one parameter set on every log.
 Results go to a CSV table, one row per parameter set, appended and flushed as each task
 finishes; re-running with the same table skips the parameter sets already in it (matched by
 ``point_key``: the full resolved parameters plus the log names), so an interrupted sweep
-resumes where it stopped. Errors inside a task are recorded in its row's ``error`` column.
+resumes where it stopped. Errors inside a task, and parameter sets that break a constraint (a random
+``boost_hi_dps`` below ``boost_lo_dps``), are recorded in the row's ``error`` column; an
+unknown parameter name aborts the sweep before anything runs.
 """
 
 from __future__ import annotations
 
 import csv
 import hashlib
+import json
 import logging
 import math
 import os
@@ -213,7 +216,7 @@ def make_client(scheduler: str | None = None, workers: int | None = None, *,
         return Client(scheduler)
     cluster = LocalCluster(
         n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=processes,
-        dashboard_address=None,
+        dashboard_address=":0",
     )  # fmt: skip
     return Client(cluster)
 
@@ -264,21 +267,55 @@ def run_sweep(
         if log.truth is None:
             raise ParamError(f"log {name!r} has no truth to score against", field="logs")
     out = Path(out)
-    specs = []
-    for overrides in points:
-        spec = resolve_variant(preset, overrides, variants_file=variants_file)
-        specs.append((overrides, spec, point_key(spec, list(logs))))
+    specs, invalid = _resolve_points(preset, list(points), list(logs), variants_file)
     done = set(read_table(out)["key"].astype(str))
     todo = [(o, s, k) for o, s, k in specs if k not in done]
     todo = list({k: (o, s, k) for o, s, k in todo}.values())  # duplicates of a point run once
+    invalid = [row for row in invalid if row["key"] not in done]
     swept = list(dict.fromkeys(name for o, _, _ in specs for name in o))
+    swept += [n for row in invalid for n in row if n not in swept and n not in META_COLUMNS]
     columns = ["key", *swept, "objective", *SCORE_METRICS,
                *(f"{m}@{n}" for m in SCORE_METRICS for n in logs), "elapsed_s", "error"]  # fmt: skip
+    if invalid:
+        writer = _TableWriter(out, columns)
+        for row in invalid:
+            writer.write(row)
+        writer.close()
     if todo:
         _run_tasks(todo, logs, metric, out, columns, client, progress)
     table = read_table(out)
     best, best_spec = _best(table, preset, swept, variants_file)
-    return SweepResult(table, len(specs) - len(todo), len(todo), best, best_spec)
+    return SweepResult(table, len(specs) - len(todo), len(todo) + len(invalid), best, best_spec)
+
+
+def _resolve_points(
+    preset: str,
+    points: list[dict[str, Any]],
+    log_names: list[str],
+    variants_file: str | Path | None,
+) -> tuple[list[tuple[dict[str, Any], VariantSpec, str]], list[dict[str, Any]]]:
+    """Resolve every point: (overrides, spec, key) for the valid ones, and error rows for the
+    points whose values break a constraint (e.g. a random boost_hi_dps below boost_lo_dps).
+
+    Raises:
+        ParamError: an unknown parameter name (a typo aborts the sweep before it starts).
+    """
+    specs, invalid = [], []
+    for overrides in points:
+        try:
+            spec = resolve_variant(preset, overrides, variants_file=variants_file)
+        except ParamError as exc:
+            if str(exc).startswith("unknown"):
+                raise
+            blob = json.dumps({"preset": preset, "o": overrides, "logs": sorted(log_names)},
+                              sort_keys=True, default=str)  # fmt: skip
+            key = hashlib.sha256(blob.encode()).hexdigest()[:16]
+            invalid.append(
+                {"key": key, **overrides, "objective": math.nan, "error": f"ParamError: {exc}"}
+            )
+            continue
+        specs.append((overrides, spec, point_key(spec, log_names)))
+    return specs, invalid
 
 
 def _run_tasks(todo, logs, metric, out, columns, client, progress) -> None:  # type: ignore[no-untyped-def]
