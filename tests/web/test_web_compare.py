@@ -157,7 +157,30 @@ def test_zoom_fetches_finer_detail(page, live_server, ready, shot) -> None:  # n
     assert len(page.evaluate("window.__dizzy.fetches()")) == n_fetches
     page.locator("body").press("+")
     page.wait_for_function(f"window.__dizzy.state().t1 - window.__dizzy.state().t0 < {0.6 * span}")
+    # Step the cursor: it lands inside the window and goes into the URL.
+    page.mouse.move(0, 0)
+    page.locator("body").press(".")
+    page.locator("body").press(".")
+    page.wait_for_function("window.__dizzy.state().cursor !== null")
+    s2 = page.evaluate("window.__dizzy.state()")
+    assert s2["t0"] <= s2["cursor"] <= s2["t1"]
+    page.wait_for_function("location.hash.includes('c=')")
     shot(page, "compare-zoomed")
+
+
+def test_dark_theme_and_small_screen(page, live_server, ready, shot) -> None:  # noqa: ANN001
+    open_sample(page, live_server, "tilted_turntable")
+    ready(page)
+    page.get_by_test_id("theme-toggle").click()
+    assert page.evaluate("document.documentElement.dataset.theme") == "dark"
+    ready(page)
+    bg = page.evaluate("getComputedStyle(document.body).backgroundColor")
+    assert bg != "rgb(255, 255, 255)"
+    # Everything important is reachable at 1280x720 without horizontal scrolling.
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+    for testid in ("share", "export-png", "add-variant", "panel-rmat_z"):
+        assert page.get_by_test_id(testid).is_visible()
+    shot(page, "compare-dark")
 
 
 def test_share_link_reproduces_view(page, browser, live_server, ready, shot) -> None:  # noqa: ANN001
@@ -208,3 +231,28 @@ def test_bad_permalink_values_are_dropped_with_a_notice(page, live_server, ready
     for word in ("kp_rpp", "warp", "zz", "t0"):
         assert word in notices
     assert [v["preset"] for v in page.evaluate("window.__dizzy.state()")["variants"]] == ["full"]
+
+
+def test_shared_view_says_when_the_estimator_changed(page, live_server, ready) -> None:  # noqa: ANN001
+    page.goto(live_server.url + "/")
+    log_id = sample_id(page, live_server, "spinning_dive")
+    state = {
+        "log_id": log_id,
+        "variants": [{"name": "exact", "preset": "exact", "color": "#2ca02c"}],
+    }
+    created = page.request.post(live_server.url + "/api/views", data={"state": state})
+    assert created.status == 201
+    record = page.request.get(live_server.url + "/api/views/" + created.json()["slug"]).json()
+    assert record["version_changed"] is False
+
+    # Pretend the link was made with an older estimator (the server's answer, edited in flight).
+    def older(route) -> None:  # noqa: ANN001
+        body = route.fetch().json()
+        route.fulfill(json={**body, "version": "0.0.1", "version_changed": True})
+
+    page.route("**/api/views/*", older)
+    page.goto(live_server.url + created.json()["url"])
+    ready(page)
+    banner = page.get_by_test_id("version-banner")
+    assert banner.is_visible() and "0.0.1" in banner.inner_text()
+    assert [v["preset"] for v in page.evaluate("window.__dizzy.state()")["variants"]] == ["exact"]
