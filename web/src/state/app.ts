@@ -34,12 +34,20 @@ export function urlFor(state: ViewState, path = location.pathname): string {
  * Change the view. `push` adds a history entry (discrete actions: open a log, add a variant);
  * otherwise the current entry is replaced (zoom, pan, cursor), so back/forward walk actions.
  */
+let pendingReplace: number | undefined;
+
 export function commit(next: ViewState, opts: { push?: boolean; path?: string } = {}): void {
   const url = urlFor(next, opts.path ?? location.pathname);
-  const here = location.pathname + location.hash;
-  if (url !== here) {
-    if (opts.push) history.pushState(null, "", url);
-    else history.replaceState(null, "", url);
+  window.clearTimeout(pendingReplace);
+  if (opts.push) {
+    if (url !== location.pathname + location.hash) history.pushState(null, "", url);
+  } else {
+    // Zoom/pan/cursor change many times a second: write the URL once things settle
+    // (browsers throttle history calls), the view itself updates at once.
+    pendingReplace = window.setTimeout(() => {
+      if (view.get() !== next) return; // navigated elsewhere (library, back/forward) meanwhile
+      if (url !== location.pathname + location.hash) history.replaceState(null, "", url);
+    }, 150);
   }
   view.set(next);
 }
