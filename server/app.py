@@ -25,6 +25,7 @@ from estimator.errors import (
     ParamError,
     UnknownFormatError,
 )
+from server import parse_worker
 from server.api.routes import health, logs, runs, series, variants, views
 from server.config import Settings
 from server.engine import Engine
@@ -114,6 +115,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await run_in_threadpool(load_samples, store, settings)
         if settings.warmup:
             await run_in_threadpool(engine.warm_up)
+            await run_in_threadpool(parse_worker.warm_up)
         logger.info("dizzy server ready, data in %s", settings.data_dir)
         try:
             yield

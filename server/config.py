@@ -40,6 +40,8 @@ class Settings(BaseSettings):
     """Byte budget of the LRU of encoded series responses (ids are content hashes)."""
     max_concurrent_runs: int = Field(max(1, os.cpu_count() or 1), ge=1)
     """Kernel runs allowed at once (each holds ~26 x N float64 while it runs)."""
+    parse_timeout_s: float = Field(120.0, gt=0)
+    """A parse running longer is killed (its child process) and the upload refused (422)."""
     max_series_points: int = Field(20000, ge=2)
     """Upper bound of the max_points query parameter of the series endpoints."""
     max_ui_state_kb: int = Field(16, gt=0)

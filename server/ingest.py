@@ -17,9 +17,10 @@ from pathlib import Path
 from typing import Any
 
 from estimator.errors import DizzyError, LogFormatError
-from estimator.importers import dizzy_csv
+from estimator.importers import read_log
 from estimator.log import ImuLog
 from server.errors import RequestInputError
+from server.parse_worker import parse_in_child
 from server.storage import LogRecord, Store
 from server.upload import GZIP_MAGIC, ContentSink, gunzip
 
@@ -31,9 +32,8 @@ MAX_NAME_CHARS = 200
 
 
 def parse_log(path: Path, *, filename: str | None, mapping: dict[str, Any] | None) -> ImuLog:
-    """The server's one call into the importers (swap for ``read_log`` when it lands)."""
-    del filename, mapping
-    return dizzy_csv.read(path)
+    """The server's one call into the importers (the dispatcher picks the format)."""
+    return read_log(path, filename=filename, mapping=mapping)
 
 
 def read_checked(path: Path, *, filename: str | None, mapping: dict[str, Any] | None) -> ImuLog:
@@ -134,12 +134,11 @@ class IngestResult:
     record: LogRecord
     created: bool
     delete_token: str | None
-    log: ImuLog | None
 
 
 def ingest(
     store: Store, content: Content, *, name: str | None, public: bool, sample: bool,
-    mapping: dict[str, Any] | None, max_line: int,
+    mapping: dict[str, Any] | None, max_line: int, parse_timeout_s: float,
 ) -> IngestResult:  # fmt: skip
     """Import ``content`` unless a log with its identity is stored already.
 
@@ -150,7 +149,7 @@ def ingest(
     log_id = log_id_for(content.sha256, mapping)
     existing = store.get_log(log_id)
     if existing is not None:
-        return IngestResult(existing, created=False, delete_token=None, log=None)
+        return IngestResult(existing, created=False, delete_token=None)
     if content.size == 0:
         raise LogFormatError("the file is empty")
     if not content.looks_binary and content.first_long_line is not None:
@@ -159,23 +158,28 @@ def ingest(
             "not a log this server reads",
             field="file", line=content.first_long_line,
         )  # fmt: skip
-    log = read_checked(content.path, filename=content.filename, mapping=mapping)
-    token = secrets.token_urlsafe(24)
-    record = LogRecord(
-        id=log_id, name=clean_name(name, content.filename or f"log-{log_id[:8]}"),
-        format=str(log.meta.get("format", "unknown")), n_samples=log.n_samples,
-        duration_s=log.duration_s, rate_hz=log.rate_hz, sensors=log.sensors,
-        has_truth=log.has_truth, replayable=log.replayable, warnings=list(log.warnings),
-        columns=list(log.columns()), public=public, sample=sample,
-        created_at=datetime.now(UTC).isoformat(timespec="seconds"),
-        delete_token_hash=hash_token(token), meta=dict(log.meta),
-    )  # fmt: skip
+    out = store.temp_path(".arrow")
     try:
-        store.put_log(record, log)
+        parsed = parse_in_child(
+            content.path, filename=content.filename, mapping=mapping, out=out,
+            timeout_s=parse_timeout_s,
+        )  # fmt: skip
+        token = secrets.token_urlsafe(24)
+        record = LogRecord(
+            id=log_id, name=clean_name(name, content.filename or f"log-{log_id[:8]}"),
+            format=parsed.format, n_samples=parsed.n_samples, duration_s=parsed.duration_s,
+            rate_hz=parsed.rate_hz, sensors=parsed.sensors, has_truth=parsed.has_truth,
+            replayable=parsed.replayable, warnings=parsed.warnings, columns=parsed.columns,
+            public=public, sample=sample, created_at=datetime.now(UTC).isoformat(timespec="seconds"),
+            delete_token_hash=hash_token(token), meta=parsed.meta,
+        )  # fmt: skip
+        store.put_log_file(record, parsed.arrow_path)
     except sqlite3.IntegrityError:  # the same content, stored concurrently by another request
         again = store.get_log(log_id)
         if again is None:
             raise
-        return IngestResult(again, created=False, delete_token=None, log=None)
+        return IngestResult(again, created=False, delete_token=None)
+    finally:
+        out.unlink(missing_ok=True)
     logger.info("stored log %s (%s, %d samples)", log_id, record.format, record.n_samples)
-    return IngestResult(record, created=True, delete_token=token, log=log)
+    return IngestResult(record, created=True, delete_token=token)

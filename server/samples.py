@@ -50,7 +50,7 @@ def load_samples(store: Store, settings: Settings) -> int:
             )
             result = ingest(
                 store, content, name=path.name, public=True, sample=True, mapping=None,
-                max_line=max_line,
+                max_line=max_line, parse_timeout_s=settings.parse_timeout_s,
             )  # fmt: skip
             if result.created:
                 added += 1

@@ -96,6 +96,7 @@ class Store(Protocol):
 
     def temp_path(self, suffix: str = "") -> Path: ...
     def put_log(self, record: LogRecord, log: ImuLog) -> None: ...
+    def put_log_file(self, record: LogRecord, arrow_file: Path) -> None: ...
     def get_log(self, log_id: str) -> LogRecord | None: ...
     def list_logs(self, *, include_public: bool) -> list[LogRecord]: ...
     def mark_sample(self, log_id: str) -> None: ...
@@ -154,6 +155,16 @@ def log_to_table(log: ImuLog) -> pa.Table:
         arrays[SCORE_MASK_COLUMN] = pa.array(np.asarray(log.score_mask, dtype=bool))
     info = {"extras": list(log.extra), "meta": log.meta, "warnings": log.warnings}
     return pa.table(arrays, metadata={"dizzy": json.dumps(info, default=str)})
+
+
+def write_log_file(log: ImuLog, path: Path) -> None:
+    """Write the log's Arrow IPC file at ``path`` and fsync it (not yet visible to anyone)."""
+    table = log_to_table(log)
+    with open(path, "wb") as fh:
+        with ipc.new_file(fh, table.schema) as writer:
+            writer.write_table(table)
+        fh.flush()
+        os.fsync(fh.fileno())
 
 
 def table_to_log(table: pa.Table) -> ImuLog:
@@ -231,20 +242,24 @@ class LocalStore:
 
     def put_log(self, record: LogRecord, log: ImuLog) -> None:
         """Store the arrays atomically, then insert the row; on failure nothing remains."""
-        final = self._log_path(record.id)
-        tmp = self.logs_dir / f".{record.id}.{secrets.token_hex(4)}.tmp"
+        tmp = self.temp_path(".arrow")
         try:
-            table = log_to_table(log)
-            with open(tmp, "wb") as fh:
-                with ipc.new_file(fh, table.schema) as writer:
-                    writer.write_table(table)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, final)
+            write_log_file(log, tmp)
+        except BaseException:
+            _unlink(tmp)
+            raise
+        self.put_log_file(record, tmp)
+
+    def put_log_file(self, record: LogRecord, arrow_file: Path) -> None:
+        """Move a complete, fsynced Arrow file (from :func:`write_log_file`) into place, then
+        insert the row; on failure the file is removed and nothing is stored."""
+        final = self._log_path(record.id)
+        try:
+            os.replace(arrow_file, final)
             fsync_dir(self.logs_dir)
             self._insert_log_row(record)
         except BaseException:
-            _unlink(tmp)
+            _unlink(arrow_file)
             if self.get_log(record.id) is None:
                 _unlink(final)
             raise
@@ -262,7 +277,7 @@ class LocalStore:
 
     @staticmethod
     def _log_from_row(row: sqlite3.Row) -> LogRecord:
-        data = {k: row[k] for k in row.keys()}  # noqa: SIM118 (sqlite3.Row)
+        data = dict(row)
         for k in _JSON_LOG:
             data[k] = json.loads(data[k])
         for k in _BOOL_LOG:
@@ -325,7 +340,7 @@ class LocalStore:
             row = self._db.execute("SELECT * FROM runs WHERE run_id = ?", (run_id,)).fetchone()
         if row is None:
             return None
-        data = {k: row[k] for k in row.keys()}  # noqa: SIM118
+        data = dict(row)
         for k in ("overrides", "params", "metrics"):
             data[k] = json.loads(data[k])
         return RunRecord(**data)

@@ -69,7 +69,7 @@ def _ingest_upload(store: Store, settings: Settings, upload: Upload) -> IngestRe
     )  # fmt: skip
     return ingest(
         store, content, name=name, public=public, sample=False, mapping=mapping,
-        max_line=settings.max_line_kb * 1024,
+        max_line=settings.max_line_kb * 1024, parse_timeout_s=settings.parse_timeout_s,
     )  # fmt: skip
 
 
@@ -82,7 +82,7 @@ def _ingest_upload(store: Store, settings: Settings, upload: Upload) -> IngestRe
     | ERRORS,
 )
 async def create_log(
-    request: Request, response: Response, settings: SettingsDep, store: StoreDep, engine: EngineDep
+    request: Request, response: Response, settings: SettingsDep, store: StoreDep
 ) -> LogCreated:
     """Upload a log (multipart ``file``; optional ``name``, ``public``, ``mapping``).
 
@@ -99,8 +99,6 @@ async def create_log(
     finally:
         for path in (tmp, tmp.with_suffix(".gunzip")):
             Path(path).unlink(missing_ok=True)
-    if result.log is not None:
-        engine.logs.put(result.record.id, result.log)
     if not result.created:
         response.status_code = 200
     return LogCreated(**log_public(result.record).model_dump(), delete_token=result.delete_token)
