@@ -18,6 +18,14 @@ _autocal = replace(_boosted, autocal=True)
 _tan_boost = replace(_autocal, update="tan_boost")
 _full = replace(_tan_boost, mag_latency_comp=True)
 _exact = replace(_full, update="exact")
+# Found by the sweep in docs/evaluation.md (BROAD trials 02, 07, 30 + the dizzy_spin and
+# autocal simulations, mean inclination RMSE); every mechanism of the note stays on.
+_tuned = replace(
+    _exact,
+    kp_rp=0.063, ki_rp=0.016, kp_yaw=0.06, ki_yaw=0.0006, spin_cutoff_dps=19.0,
+    boost_lo_dps=82.0, boost_hi_dps=111.0, autocal_tau_s=24.0, gain_clamp=0.028,
+    mag_latency_s=0.057,
+)  # fmt: skip
 
 PRESETS: dict[str, DcmParams] = {
     "baseline": _baseline,
@@ -27,6 +35,7 @@ PRESETS: dict[str, DcmParams] = {
     "tan_boost": _tan_boost,
     "full": _full,
     "exact": _exact,
+    "tuned": _tuned,
 }
 
 DESCRIPTIONS: dict[str, str] = {
@@ -37,6 +46,7 @@ DESCRIPTIONS: dict[str, str] = {
     "tan_boost": "autocal + tan boost correction of the linearized rotation update (fix 4).",
     "full": "The note's final 2011 estimator: tan_boost + magnetometer latency compensation (fix 5).",
     "exact": "full with the exact (Rodrigues) rotation update instead of the tan boost.",
+    "tuned": "exact with gains swept on BROAD + simulated spins (docs/evaluation.md): low Kp, mild boost, slow autocal.",
 }
 
 

@@ -66,11 +66,17 @@ def test_presets_match_the_design_table() -> None:
         "full": (True, True, True, "tan_boost", True),
         "exact": (True, True, True, "exact", True),
     }
-    assert list(PRESETS) == list(table) and set(DESCRIPTIONS) == set(table)
+    assert list(PRESETS) == [*table, "tuned"] and set(DESCRIPTIONS) == {*table, "tuned"}
     for name, row in table.items():
         p = PRESETS[name]
         assert (p.dizzy_proof, p.gain_boost, p.autocal, p.update, p.mag_latency_comp) == row, name
         assert (p.kp_rp, p.ki_rp, p.kp_yaw, p.ki_yaw) == (0.142, 0.0089, 0.116, 0.0012)
+    # `tuned` (docs/evaluation.md): swept gains, every mechanism of the note kept on.
+    t = PRESETS["tuned"]
+    assert (t.dizzy_proof, t.gain_boost, t.autocal, t.update, t.mag_latency_comp) == (
+        True, True, True, "exact", True,
+    )  # fmt: skip
+    assert t.boost_hi_dps > t.boost_lo_dps and t.gain_clamp > 0
 
 
 def test_unknown_preset_lists_the_known_ones() -> None:

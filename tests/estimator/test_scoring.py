@@ -111,3 +111,15 @@ def test_combine_scores() -> None:
         6.0,
     )
     assert c.heading_offset_deg is None and c.n_scored == 400
+
+
+@needs_broad
+def test_tuned_within_1_5x_of_vqf_on_fast_rotation(trial07: ImuLog) -> None:
+    """The `tuned` preset's target (issue 6): inclination RMSE on the fast-rotation trial
+    within 1.5× of VQF's; the 2011 `full` preset is not (about 3.7×)."""
+    score = {
+        name: score_series(trial07, run_spec(trial07, resolve_variant(name)).series).incl_rmse_deg
+        for name in ("tuned", "full", "vqf")
+    }
+    assert score["tuned"] < 1.5 * score["vqf"]
+    assert score["full"] > 3.0 * score["vqf"]

@@ -121,3 +121,14 @@ def test_catalog_lists_everything_with_schemas(variants_file) -> None:
         assert all(len(p.get("description", "")) > 10 for p in props.values()), entry["name"]
     assert catalog[-1]["params"]["gain"] == 1.0 and catalog[-1]["base"] == "fusion"
     json.dumps(catalog)  # serialisable as is
+
+
+def test_tuned_is_still_dizzy_proof() -> None:
+    """The note's headline test on `tuned`: after 10 min at 78 RPM the tilt error stays < 2°."""
+    from estimator.metrics import spin_end
+
+    log = simulate("dizzy_spin")
+    spin_dps = np.degrees(np.linalg.norm(log.gyro, axis=1))
+    stop, _ = spin_end(log.t, spin_dps)
+    tilt = run_spec(log, resolve_variant("tuned")).series["tilt_err_deg"]
+    assert np.nanmax(tilt[log.t >= log.t[stop]]) < 2.0
