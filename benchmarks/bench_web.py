@@ -86,7 +86,7 @@ class Server:
         self.thread.join(timeout=10)
 
 
-def time_open(browser, url: str, shot: Path | None = None) -> float:  # noqa: ANN001
+def time_open(browser, url: str, shot: Path | None = None, pan: bool = False) -> float:  # noqa: ANN001
     ctx = browser.new_context(viewport={"width": 1280, "height": 720})
     page = ctx.new_page()
     page.goto(url)
@@ -94,6 +94,25 @@ def time_open(browser, url: str, shot: Path | None = None) -> float:  # noqa: AN
     ms = page.evaluate(
         "performance.getEntriesByName('dizzy:all-plots-drawn').slice(-1)[0].startTime"
     )
+    if pan:
+        page.evaluate("window.__dizzy.setWindow(1200, 1800)")
+        page.wait_for_function("document.documentElement.dataset.plotsReady === '1'")
+        ms_per_frame = page.evaluate(
+            """async () => {
+              const frame = () => new Promise(r => requestAnimationFrame(() => r()));
+              await frame();
+              const t0 = performance.now();
+              for (let i = 1; i <= 60; i++) {
+                window.__dizzy.setWindow(1200 + 2 * i, 1800 + 2 * i);
+                await frame();
+              }
+              return (performance.now() - t0) / 60;
+            }"""
+        )
+        print(
+            f"panning a 10-min window of the 1-hour log: {ms_per_frame:.1f} ms per frame "
+            "(60 steps, 11 panels + XY redrawn each)"
+        )
     if shot is not None:
         shot.parent.mkdir(exist_ok=True)
         page.wait_for_timeout(200)
@@ -127,6 +146,7 @@ def main() -> None:
             state = {
                 "log_id": log["id"],
                 "variants": VARIANTS,
+                "cursor": 1500.0,
                 "panels": [],
                 "ui": {"rmax": False, "xy": True},
             }
@@ -145,6 +165,7 @@ def main() -> None:
                     + ", ".join(f"{w:.2f}" for w in warm)
                     + f" s (median {np.median(warm):.2f} s; target < 1.5 s)"
                 )
+                time_open(browser, url, pan=True)
                 time_open(browser, url, shot=REPO / "docs" / "screenshot-compare.png")
                 print("screenshot: docs/screenshot-compare.png")
                 browser.close()

@@ -143,6 +143,7 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
         { stroke: axisStroke, grid: { stroke: grid, width: 1 }, ticks: { stroke: grid }, size: 60 },
       ],
       cursor: {
+        y: false,
         sync: { key: opts.syncKey, setSeries: false },
         drag: { x: true, y: false, setScale: true },
         points: { show: false },
@@ -289,17 +290,9 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       applying = false;
     },
     setCursor(t) {
-      if (!plot) return;
-      programmaticCursor++;
-      try {
-        if (t === null) plot.setCursor({ left: -10, top: -10 });
-        else {
-          const left = plot.valToPos(t, "x");
-          if (Number.isFinite(left)) plot.setCursor({ left, top: plot.bbox.height / devicePixelRatio / 2 });
-        }
-      } finally {
-        programmaticCursor--;
-      }
+      // After uPlot's pending redraw (a setData/setScale in the same tick would reset it).
+      cancelAnimationFrame(cursorFrame);
+      cursorFrame = requestAnimationFrame(() => applyCursor(t));
     },
     setYNote(n) {
       yNote = n;
@@ -310,23 +303,44 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
       plot?.setSize({ width: w, height: opts.height });
     },
     info() {
-      const lines = data?.lines ?? [];
-      return {
-        id: spec.id, title: spec.title, absent,
-        labels: lines.map((l) => l.label),
-        seriesLengths: lines.map((l) => l.values.reduce<number>((n, v) => (v !== null && Number.isFinite(v) ? n + 1 : n), 0)),
-        firstValues: lines.map((l) => l.values.find((v) => v !== null && Number.isFinite(v)) ?? null),
-        xRange: plot && plot.scales.x.min != null && plot.scales.x.max != null ? [plot.scales.x.min, plot.scales.x.max] : null,
-        nPoints: data?.t.length ?? 0,
-      };
+      return panelInfo();
     },
     canvas: () => (plot ? plot.ctx.canvas : null),
     destroy() {
+      cancelAnimationFrame(cursorFrame);
       plot?.destroy();
       plot = null;
       el.remove();
     },
   };
+
+  let cursorFrame = 0;
+  function applyCursor(t: number | null): void {
+    if (!plot) return;
+    programmaticCursor++;
+    try {
+      if (t === null) plot.setCursor({ left: -10, top: -10 });
+      else {
+        const left = plot.valToPos(t, "x");
+        if (Number.isFinite(left)) plot.setCursor({ left, top: plot.bbox.height / devicePixelRatio / 2 });
+      }
+    } finally {
+      programmaticCursor--;
+    }
+  }
+
+  function panelInfo(): PanelInfo {
+    const lines = data?.lines ?? [];
+    return {
+      id: spec.id, title: spec.title, absent,
+      labels: lines.map((l) => l.label),
+      seriesLengths: lines.map((l) => l.values.reduce<number>((n, v) => (v !== null && Number.isFinite(v) ? n + 1 : n), 0)),
+      firstValues: lines.map((l) => l.values.find((v) => v !== null && Number.isFinite(v)) ?? null),
+      xRange: plot && plot.scales.x.min != null && plot.scales.x.max != null ? [plot.scales.x.min, plot.scales.x.max] : null,
+      nPoints: data?.t.length ?? 0,
+    };
+  }
+
   return handle;
 }
 

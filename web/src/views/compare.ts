@@ -297,8 +297,12 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     const drawn = panels.every((p) => { const i = p.info(); return i.absent ? !/computing|loading/.test(i.absent) : i.seriesLengths.some((n) => n > 0); });
     const now = settled && fetchedAll && drawn && panels.length > 0;
     if (now && !ready) {
-      performance.mark("dizzy:all-plots-drawn");
-      document.documentElement.dataset.plotsReady = "1";
+      // uPlot paints in its next commit: mark once that frame is out.
+      requestAnimationFrame(() => {
+        if (!ready || disposed) return;
+        performance.mark("dizzy:all-plots-drawn");
+        document.documentElement.dataset.plotsReady = "1";
+      });
     }
     if (!now) delete document.documentElement.dataset.plotsReady;
     ready = now;
