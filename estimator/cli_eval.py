@@ -135,18 +135,19 @@ def write_chart(table: dict[str, dict[str, Score]], path: str) -> None:
 
     logs = list(table)
     variants = list(next(iter(table.values())))
-    fig, axes = plt.subplots(1, 2, figsize=(max(8, 1.2 * len(logs) * len(variants) / 2), 4.5))
+    fig, axes = plt.subplots(2, 1, figsize=(min(14.0, 3.0 + 1.4 * len(logs)), 7.5))
+    colors = plt.get_cmap("tab20").colors
     x = np.arange(len(logs))
     w = 0.8 / len(variants)
     for ax, metric, title in zip(axes, ("incl_rmse_deg", "heading_rmse_deg"),
                                  ("inclination RMSE (°)", "heading RMSE, offset removed (°)"), strict=True):  # fmt: skip
         for i, v in enumerate(variants):
             vals = [getattr(table[n][v], metric) or 0.0 for n in logs]
-            ax.bar(x + (i - (len(variants) - 1) / 2) * w, vals, w, label=v)
-        ax.set_xticks(x, logs, rotation=20, ha="right", fontsize=8)
+            ax.bar(x + (i - (len(variants) - 1) / 2) * w, vals, w, label=v, color=colors[i % 20])
+        ax.set_xticks(x, logs, fontsize=8)
         ax.set_title(title)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     out = Path(path)
     tmp = out.with_name(out.name + ".tmp.png")
