@@ -1,17 +1,20 @@
 /**
- * Types of the Dizzy HTTP API (server/schemas.py), written from the contract in
- * ../../README.md. Replace with a generated `types.gen.ts` (openapi-typescript from the
- * server's /openapi.json) once the server's schema is stable; keep these names.
+ * Types of the Dizzy HTTP API (server/schemas.py). Written by hand (openapi-typescript 7 does
+ * not accept TypeScript 6 yet); tests/web/test_web_api_types.py holds every interface below that
+ * names a server schema (`@schema Name`) to that schema's properties in the app's OpenAPI, so
+ * a field added, renamed or dropped on either side fails a test.
  */
 
 export type ParamValue = number | boolean | string;
 export type Overrides = Record<string, ParamValue>;
 
+/** @schema HealthPublic */
 export interface Health {
   status: string;
   version: string;
 }
 
+/** @schema PresetPublic */
 export interface Preset {
   name: string;
   description: string;
@@ -39,6 +42,7 @@ export interface SeriesDoc {
   description: string;
 }
 
+/** @schema VariantsPublic */
 export interface VariantsInfo {
   version: string;
   presets: Preset[];
@@ -46,6 +50,7 @@ export interface VariantsInfo {
   series: Record<string, SeriesDoc>;
 }
 
+/** @schema LogPublic */
 export interface LogInfo {
   id: string;
   name: string;
@@ -63,6 +68,7 @@ export interface LogInfo {
   created_at: string;
 }
 
+/** @schema LogCreated */
 export interface LogCreated extends LogInfo {
   delete_token: string;
 }
@@ -78,6 +84,7 @@ export interface ColumnMapping {
   frame?: string;
 }
 
+/** @schema SeriesResponse */
 export interface SeriesResponse {
   t: number[];
   series: Record<string, (number | null)[] | null>;
@@ -87,17 +94,20 @@ export interface SeriesResponse {
   decimated: boolean;
 }
 
+/** @schema VariantSpec */
 export interface VariantSpec {
   preset: string;
   overrides: Overrides;
 }
 
+/** @schema RunCreate */
 export interface RunCreate {
   log_id: string;
   variant: string | VariantSpec;
   init?: "sensors" | "identity";
 }
 
+/** @schema RunPublic */
 export interface RunInfo {
   run_id: string;
   log_id: string;
@@ -118,20 +128,25 @@ export interface RunMetrics {
   spin_end_s: number | null;
 }
 
+/** @schema PermalinkCreated */
 export interface ViewCreated {
   slug: string;
   url: string;
 }
 
+/** @schema PermalinkPublic */
 export interface ViewRecord {
   slug: string;
   state: unknown;
   version: string;
   current_version: string;
   version_changed: boolean;
+  /** The full parameter set of each variant when the view was shared. */
+  params: Record<string, ParamValue>[];
 }
 
 /** The server's 4xx body. */
+/** @schema ErrorBody */
 export interface ErrorBody {
   detail: string;
   line?: number | null;
