@@ -22,22 +22,35 @@ FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover - numba
-    """Fill Rm (9,) with the attitude at time ``tau``, linearly interpolated in the ring."""
+    """Fill Rm (9,) with the attitude at time ``tau``, linearly interpolated in the ring.
+
+    The ring holds ``count`` entries, oldest at ``head - count + 1``; a binary search over
+    their age finds the last entry at or before ``tau`` (O(log n) even at 1 kHz with mag
+    readings on every sample).
+    """
     m = hist_t.shape[0]
-    j = head  # newest entry
-    for _ in range(count - 1):
-        jp = (j - 1) % m
-        if hist_t[jp] <= tau:
-            t_lo, t_hi = hist_t[jp], hist_t[j]
-            w = (tau - t_lo) / (t_hi - t_lo) if t_hi > t_lo else 1.0
-            if w > 1.0:
-                w = 1.0
-            for q in range(9):
-                Rm[q] = hist_R[jp, q] + w * (hist_R[j, q] - hist_R[jp, q])
-            return
-        j = jp
-    for q in range(9):  # older than the history: the oldest attitude known
-        Rm[q] = hist_R[j, q]
+    oldest = head - count + 1
+    lo, hi = 0, count - 1  # indices by age; find the last i with t(i) <= tau
+    if hist_t[oldest % m] > tau:
+        for q in range(9):  # older than the history: the oldest attitude known
+            Rm[q] = hist_R[oldest % m, q]
+        return
+    while lo < hi:
+        mid = (lo + hi + 1) // 2
+        if hist_t[(oldest + mid) % m] <= tau:
+            lo = mid
+        else:
+            hi = mid - 1
+    j0 = (oldest + lo) % m
+    if lo == count - 1:
+        for q in range(9):
+            Rm[q] = hist_R[j0, q]
+        return
+    j1 = (oldest + lo + 1) % m
+    t_lo, t_hi = hist_t[j0], hist_t[j1]
+    w = (tau - t_lo) / (t_hi - t_lo) if t_hi > t_lo else 1.0
+    for q in range(9):
+        Rm[q] = hist_R[j0, q] + w * (hist_R[j1, q] - hist_R[j0, q])
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)

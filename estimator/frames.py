@@ -92,11 +92,31 @@ def rot_z(angle: FloatArray | float) -> FloatArray:
 
 
 def orthonormalize(R: FloatArray) -> FloatArray:
-    """Nearest rotation matrix (polar decomposition by SVD) of each (..., 3, 3) matrix."""
-    u, _, vt = np.linalg.svd(np.asarray(R, dtype=np.float64))
+    """Nearest rotation matrix (the orthogonal polar factor) of each (..., 3, 3) matrix.
+
+    Estimator outputs are close to orthonormal (the linear update leaves them ~1e-3 short), so
+    a few Newton-Schulz steps X <- X(3I - XᵀX)/2 converge quadratically to the polar factor,
+    vectorised and ~20x faster than an SVD per matrix; matrices far from a rotation (or
+    reflections) take the SVD.
+    """
+    X = np.array(R, dtype=np.float64)
+    eye = np.eye(3)
+    gram = np.swapaxes(X, -1, -2) @ X
+    near = np.abs(gram - eye).max(axis=(-2, -1)) < 0.1
+    near &= np.linalg.det(X) > 0
+    if np.all(near):
+        for _ in range(4):  # deviation 0.1 -> 1e-2 -> 1e-4 -> 1e-8 -> 1e-16
+            X = X @ (3.0 * eye - np.swapaxes(X, -1, -2) @ X) / 2.0
+        return X
+    out = np.empty_like(X)
+    if np.any(near):
+        out[near] = orthonormalize(X[near])
+    far = ~near
+    u, _, vt = np.linalg.svd(X[far])
     d = np.sign(np.linalg.det(u @ vt))
     u[..., :, -1] *= d[..., None]
-    return u @ vt
+    out[far] = u @ vt
+    return out
 
 
 def rows_to_matrices(r: FloatArray) -> FloatArray:
@@ -131,8 +151,9 @@ def from_euler_deg(roll: FloatArray, pitch: FloatArray, heading: FloatArray) -> 
 
 
 def tilt_error_deg(R_est: FloatArray, R_true: FloatArray) -> FloatArray:
-    """Angle between estimated and true earth vertical, degrees. Both (N, 3, 3), est normalized here."""
-    d_est = R_est[..., 2, :] / np.linalg.norm(R_est[..., 2, :], axis=-1, keepdims=True)
+    """Angle between estimated and true earth vertical, degrees. Both (N, 3, 3); the estimate
+    is projected onto the nearest rotation first."""
+    d_est = orthonormalize(R_est)[..., 2, :]
     d_true = R_true[..., 2, :]
     cross = np.linalg.norm(np.cross(d_est, d_true), axis=-1)
     dot = np.einsum("...i,...i->...", d_est, d_true)

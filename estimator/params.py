@@ -62,11 +62,11 @@ class DcmParams:
 
     def __post_init__(self) -> None:
         for name in ("kp_rp", "ki_rp", "kp_yaw", "ki_yaw", "mag_latency_s"):
-            _check(name, getattr(self, name), lo=0.0)
+            check_number(name, getattr(self, name), lo=0.0)
         for name in ("spin_cutoff_dps", "boost_lo_dps", "autocal_tau_s", "autocal_min_dps"):
-            _check(name, getattr(self, name), lo=0.0, lo_open=True)
-        _check("boost_hi_dps", self.boost_hi_dps, lo=self.boost_lo_dps, what="boost_lo_dps")
-        _check("gain_clamp", self.gain_clamp, lo=0.0)
+            check_number(name, getattr(self, name), lo=0.0, lo_open=True)
+        check_number("boost_hi_dps", self.boost_hi_dps, lo=self.boost_lo_dps, what="boost_lo_dps")
+        check_number("gain_clamp", self.gain_clamp, lo=0.0)
         if self.gain_clamp >= 1.0:
             raise ParamError(f"gain_clamp must be < 1, got {self.gain_clamp}", field="gain_clamp")
         if self.update not in ("linear", "tan_boost", "exact"):
@@ -84,7 +84,16 @@ class DcmParams:
         return asdict(self)
 
 
-def _check(name: str, value: object, *, lo: float, lo_open: bool = False, what: str = "") -> None:
+def check_flag(name: str, value: object) -> None:
+    """Raise ``ParamError`` unless ``value`` is a bool."""
+    if not isinstance(value, bool):
+        raise ParamError(f"{name} must be true or false, got {value!r}", field=name)
+
+
+def check_number(
+    name: str, value: object, *, lo: float, lo_open: bool = False, what: str = ""
+) -> None:
+    """Raise ``ParamError`` naming ``name`` unless ``value`` is a finite number >= (or >) ``lo``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParamError(f"{name} must be a number, got {value!r}", field=name)
     if not math.isfinite(value):
@@ -96,12 +105,17 @@ def _check(name: str, value: object, *, lo: float, lo_open: bool = False, what: 
 
 
 PARAM_NAMES: tuple[str, ...] = tuple(f.name for f in fields(DcmParams))
-_ADAPTER = TypeAdapter(DcmParams)
+_ADAPTERS: dict[type, TypeAdapter[Any]] = {}
+
+
+def dataclass_schema(cls: type) -> dict[str, Any]:
+    """JSON schema of a params dataclass: type, default and the docstring as ``description``."""
+    return _adapter(cls).json_schema()
 
 
 def param_schema() -> dict[str, Any]:
-    """JSON schema of ``DcmParams``: type, default and the docstring as ``description``."""
-    return _ADAPTER.json_schema()
+    """JSON schema of ``DcmParams``."""
+    return dataclass_schema(DcmParams)
 
 
 def param_docs() -> dict[str, dict[str, Any]]:
@@ -118,25 +132,32 @@ def param_docs() -> dict[str, dict[str, Any]]:
     }
 
 
-def resolve_params(base: DcmParams, overrides: dict[str, Any] | None = None) -> DcmParams:
-    """Apply ``overrides`` (name -> value, values may be strings as from a command line) to ``base``.
+def _adapter(cls: type) -> TypeAdapter[Any]:
+    if cls not in _ADAPTERS:
+        _ADAPTERS[cls] = TypeAdapter(cls)
+    return _ADAPTERS[cls]
 
-    Every entry point (CLI, API, permalinks) calls this, so all reject the same input the
-    same way.
+
+def resolve_dataclass(base: Any, overrides: dict[str, Any] | None = None) -> Any:
+    """``base`` (a frozen params dataclass decorated with ``with_config``, such as
+    ``DcmParams`` or a peer's) with ``overrides`` validated and applied.
+
+    Every entry point (CLI, API, permalinks, sweeps) comes through here, so all reject the
+    same input the same way; values may be strings, as from a command line.
 
     Raises:
         ParamError: naming the unknown, mistyped or out-of-range parameter.
     """
     if not overrides:
         return base
+    names = [f.name for f in fields(base)]
     for name in overrides:
-        if name not in PARAM_NAMES:
-            close = [p for p in PARAM_NAMES if p.startswith(str(name)[:4])]
+        if name not in names:
+            close = [p for p in names if p.startswith(str(name)[:4])]
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
             raise ParamError(f"unknown parameter {name!r}{hint}", field=str(name))
-    merged = {**asdict(base), **overrides}
     try:
-        validated = _ADAPTER.validate_python(merged)
+        validated = _adapter(type(base)).validate_python({**asdict(base), **overrides})
     except ValidationError as exc:
         err = exc.errors()[0]
         field = str(err["loc"][0]) if err["loc"] else None
@@ -146,3 +167,8 @@ def resolve_params(base: DcmParams, overrides: dict[str, Any] | None = None) -> 
         value = overrides.get(field, err.get("input")) if field else err.get("input")
         raise ParamError(f"{field}: {err['msg'].lower()}, got {value!r}", field=field) from None
     return replace(validated)
+
+
+def resolve_params(base: DcmParams, overrides: dict[str, Any] | None = None) -> DcmParams:
+    """:func:`resolve_dataclass` for the DCM's parameters."""
+    return resolve_dataclass(base, overrides)

@@ -36,7 +36,6 @@ stale by up to one reading interval, which costs them heading accuracy on slow m
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -44,9 +43,9 @@ import numpy as np
 import numpy.typing as npt
 from pydantic import ConfigDict, with_config
 
-from estimator.errors import ParamError
 from estimator.frames import C_WND_ENU, quat_wxyz_to_matrix
 from estimator.log import ImuLog
+from estimator.params import check_flag, check_number
 from estimator.run import truth_errors
 
 logger = logging.getLogger(__name__)
@@ -72,20 +71,6 @@ PEER_SERIES_DOCS: dict[str, tuple[str, str]] = {
     "acc_ignored": ("", "Fusion accelerometer rejected (1) at this sample"),
     "mag_ignored": ("", "Fusion magnetometer rejected (1) at this sample"),
 }
-
-
-def _number(name: str, value: object, *, lo: float, lo_open: bool = False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParamError(f"{name} must be a finite number, got {value!r}", field=name)
-    if value < lo or (lo_open and value == lo):
-        raise ParamError(
-            f"{name} must be {'>' if lo_open else '>='} {lo}, got {value!r}", field=name
-        )
-
-
-def _flag(name: str, value: object) -> None:
-    if not isinstance(value, bool):
-        raise ParamError(f"{name} must be true or false, got {value!r}", field=name)
 
 
 @with_config(_CONFIG)
@@ -120,11 +105,11 @@ class VqfParams:
 
     def __post_init__(self) -> None:
         for name in ("tau_acc_s", "tau_mag_s", "bias_forgetting_time_s", "rest_min_t_s"):
-            _number(name, getattr(self, name), lo=0.0, lo_open=True)
+            check_number(name, getattr(self, name), lo=0.0, lo_open=True)
         for name in ("bias_sigma_init_dps", "bias_clip_dps", "rest_th_gyr_dps", "rest_th_acc_ms2"):
-            _number(name, getattr(self, name), lo=0.0)
+            check_number(name, getattr(self, name), lo=0.0)
         for name in ("use_mag", "motion_bias_est", "rest_bias_est", "mag_dist_rejection"):
-            _flag(name, getattr(self, name))
+            check_flag(name, getattr(self, name))
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -166,13 +151,13 @@ class FusionParams:
     """Fuse the magnetometer when the log has one; false = ``update_no_magnetometer``."""
 
     def __post_init__(self) -> None:
-        _number("gain", self.gain, lo=0.0)
+        check_number("gain", self.gain, lo=0.0)
         for name in (
             "gyroscope_range_dps", "acceleration_rejection_deg", "magnetic_rejection_deg",
             "rejection_timeout_s",
         ):  # fmt: skip
-            _number(name, getattr(self, name), lo=0.0)
-        _flag("use_mag", self.use_mag)
+            check_number(name, getattr(self, name), lo=0.0)
+        check_flag("use_mag", self.use_mag)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -17,10 +17,10 @@ import numpy.typing as npt
 
 from estimator.attitude_init import initial_attitude
 from estimator.dcm import dcm_kernel
-from estimator.frames import heading_error_deg, tilt_error_deg
 from estimator.log import ImuLog
 from estimator.params import DcmParams
 from estimator.setup import OUT_NAMES, DcmState, initial_state, setup
+from estimator.truth_errors import truth_errors_deg
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -92,13 +92,7 @@ def run_kernel(inputs: KernelInputs, params: DcmParams, state: DcmState) -> Floa
 
 def truth_errors(rmat: FloatArray, truth: FloatArray) -> dict[str, FloatArray]:
     """Tilt and heading error (deg) of (N, 3, 3) estimates against (N, 9) truth (NaN where unknown)."""
-    R_true = truth.reshape(-1, 3, 3)
-    known = np.isfinite(truth).all(axis=1)
-    tilt = np.full(truth.shape[0], np.nan)
-    heading = np.full(truth.shape[0], np.nan)
-    if known.any():
-        tilt[known] = tilt_error_deg(rmat[known], R_true[known])
-        heading[known] = heading_error_deg(rmat[known], R_true[known])
+    tilt, heading = truth_errors_deg(rmat.reshape(-1, 9).T, truth)
     return {"tilt_err_deg": tilt, "heading_err_deg": heading}
 
 
@@ -123,7 +117,8 @@ def run_variant(
     series = {name: out[i] for i, name in enumerate(OUT_NAMES)}
     result = RunResult(t=inputs.t, series=series, params=params, state=state, out=out)
     if log.truth is not None:
-        series.update(truth_errors(result.rmat, log.truth))
+        tilt, heading = truth_errors_deg(out[:9], log.truth)
+        series.update(tilt_err_deg=tilt, heading_err_deg=heading)
     return result
 
 

@@ -17,16 +17,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
-
-from pydantic import TypeAdapter, ValidationError
 
 from estimator.custom_variants import PEER_NAMES, load_custom_variants
 from estimator.errors import ParamError
 from estimator.log import ImuLog
-from estimator.params import DcmParams, param_schema, resolve_params
+from estimator.params import DcmParams, dataclass_schema, param_schema, resolve_dataclass
 from estimator.peers import FusionParams, PeerResult, VqfParams, run_fusion, run_vqf
 from estimator.presets import DESCRIPTIONS, PRESETS
 from estimator.run import KernelInputs, RunResult, run_variant
@@ -46,7 +44,6 @@ PEER_DESCRIPTIONS: dict[str, str] = {
     "fusion": "x-io Fusion AHRS (revised Madgwick) with acceleration/magnetic rejection.",
 }
 assert set(PEER_DESCRIPTIONS) == set(PEER_NAMES)
-_ADAPTERS: dict[type, TypeAdapter[Any]] = {}
 
 
 @dataclass(frozen=True)
@@ -74,46 +71,6 @@ class VariantSpec:
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "preset": self.preset, "params": dict(self.params)}
-
-
-def _adapter(cls: type) -> TypeAdapter[Any]:
-    if cls not in _ADAPTERS:
-        _ADAPTERS[cls] = TypeAdapter(cls)
-    return _ADAPTERS[cls]
-
-
-def resolve_dataclass(base: Any, overrides: dict[str, Any] | None) -> Any:
-    """``base`` (a params dataclass instance) with ``overrides`` validated and applied.
-
-    Strings (from a command line) are converted to the field's type. The DCM goes through
-    ``params.resolve_params``; peers through the same steps here.
-
-    Raises:
-        ParamError: naming the unknown, mistyped or out-of-range parameter.
-    """
-    if isinstance(base, DcmParams):
-        return resolve_params(base, overrides)
-    if not overrides:
-        return base
-    names = [f.name for f in fields(base)]
-    for name in overrides:
-        if name not in names:
-            close = [p for p in names if p.startswith(str(name)[:4])]
-            hint = f" (did you mean {', '.join(close)}?)" if close else ""
-            raise ParamError(
-                f"unknown parameter {name!r} for {type(base).__name__}{hint}", field=str(name)
-            )
-    try:
-        validated = _adapter(type(base)).validate_python({**asdict(base), **overrides})
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        field = str(err["loc"][0]) if err["loc"] else None
-        ctx_err = (err.get("ctx") or {}).get("error")
-        if isinstance(ctx_err, ParamError):
-            raise ctx_err from None
-        value = overrides.get(field, err.get("input")) if field else err.get("input")
-        raise ParamError(f"{field}: {err['msg'].lower()}, got {value!r}", field=field) from None
-    return replace(validated)
 
 
 def known_variant_names(variants_file: str | Path | None = None) -> list[str]:
@@ -192,7 +149,7 @@ def schema_for(kind: str) -> dict[str, Any]:
     """JSON schema of the kind's parameter dataclass (docstrings as ``description``)."""
     if kind == "dcm":
         return param_schema()
-    return _adapter(PARAM_CLASSES[kind]).json_schema()
+    return dataclass_schema(PARAM_CLASSES[kind])
 
 
 def variant_catalog(variants_file: str | Path | None = None) -> list[dict[str, Any]]:
