@@ -20,6 +20,7 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from estimator import __version__
@@ -27,10 +28,12 @@ from estimator.attitude_init import INIT_MODES
 from estimator.errors import DizzyError, ParamError
 from estimator.log import ImuLog
 from estimator.metrics import compute_metrics
-from estimator.params import DcmParams, param_docs
-from estimator.presets import DESCRIPTIONS, PRESETS, variant_params
-from estimator.run import run_variants
+from estimator.params import param_docs
+from estimator.peers import PeerResult
+from estimator.presets import DESCRIPTIONS, PRESETS
+from estimator.run import KernelInputs, RunResult
 from estimator.setup import OUT_NAMES
+from estimator.variants import VariantSpec, resolve_variant, run_spec, variant_catalog
 
 log = logging.getLogger(__name__)
 REPLAY_COLUMNS = ("variant", "t", *OUT_NAMES[:20])
@@ -55,23 +58,37 @@ def load_log(path: str) -> ImuLog:
     return read_log(Path(path))
 
 
-def resolve_variants(names: str, sets: dict[str, str]) -> dict[str, DcmParams]:
-    """``"baseline,full"`` + overrides -> name -> validated params (``--set`` applies to all)."""
-    variants = [n.strip() for n in names.split(",") if n.strip()]
+def resolve_variants(
+    names: str, sets: dict[str, str], variants_file: str | None = None
+) -> dict[str, VariantSpec]:
+    """``"baseline,vqf"`` + overrides -> name -> validated spec (``--set`` applies to all).
+
+    Names are DCM presets, peers (``vqf``, ``vqf_offline``, ``fusion``) or saved custom
+    variants (``dizzy sweep --save-as``).
+    """
+    variants = list(dict.fromkeys(n.strip() for n in names.split(",") if n.strip()))
     if not variants:
         raise ParamError("--variant needs at least one preset name", field="variant")
-    return {name: variant_params(name, sets) for name in variants}
+    return {name: resolve_variant(name, sets, variants_file=variants_file) for name in variants}
+
+
+def run_all(args: argparse.Namespace) -> tuple[ImuLog, dict[str, RunResult | PeerResult]]:
+    """Load ``args.log`` and replay it through every ``--variant`` (sharing the log's arrays)."""
+    specs = resolve_variants(args.variant, parse_sets(args.set), args.variants_file)
+    imu = load_log(args.log)
+    inputs = KernelInputs.from_log(imu)
+    return imu, {
+        name: run_spec(imu, spec, init=args.init, inputs=inputs) for name, spec in specs.items()
+    }
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    imu = load_log(args.log)
-    results = run_variants(
-        imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init
-    )
+    imu, results = run_all(args)
     columns = list(REPLAY_COLUMNS[1:]) + (list(TRUTH_COLUMNS) if imu.has_truth else [])
     frames = []
     for name, result in results.items():
-        frame = pd.DataFrame({"t": result.t, **{c: result.series[c] for c in columns[1:]}})
+        nan = np.full(result.t.shape, np.nan)  # a peer has no DCM integrators, gains...
+        frame = pd.DataFrame({"t": result.t, **{c: result.series.get(c, nan) for c in columns[1:]}})
         frame.insert(0, "variant", name)
         frames.append(frame)
     out = Path(args.out)
@@ -82,10 +99,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_metrics(args: argparse.Namespace) -> int:
-    imu = load_log(args.log)
-    results = run_variants(
-        imu, resolve_variants(args.variant, parse_sets(args.set)), init=args.init
-    )
+    imu, results = run_all(args)
     table = {name: compute_metrics(imu, r.series).to_dict() for name, r in results.items()}
     if args.json:
         sys.stdout.write(json.dumps(table, indent=2) + "\n")
@@ -105,17 +119,19 @@ def cmd_variants(args: argparse.Namespace) -> int:
         for name, p in PRESETS.items()
     }
     if args.json:
-        sys.stdout.write(
-            json.dumps({"version": __version__, "presets": presets, "params": docs}, indent=2)
-            + "\n"
-        )
+        catalog = variant_catalog()
+        out = {"version": __version__, "presets": presets, "params": docs, "variants": catalog}
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
         return 0
     for name, info in presets.items():
         changed = {k: v for k, v in info["params"].items() if v != docs[k]["default"]}
         sys.stdout.write(
             f"{name:<12} {info['description']}\n{'':<12} {changed or '(all defaults)'}\n"
         )
-    sys.stdout.write("\nparameters (name, default, meaning):\n")
+    for entry in variant_catalog():
+        if entry["kind"] != "dcm" or entry["name"] not in presets:
+            sys.stdout.write(f"{entry['name']:<12} {entry['description']}\n")
+    sys.stdout.write("\nDCM parameters (name, default, meaning):\n")
     for name, doc in docs.items():
         sys.stdout.write(f"  {name:<17} {doc['default']!s:<8} {doc['description']}\n")
     return 0
@@ -139,6 +155,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--init", choices=INIT_MODES, default="sensors", help="initial attitude (default: sensors)"
     )
+    p.add_argument("--variants-file", help="saved custom variants (default: $DIZZY_VARIANTS_FILE)")
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]:
@@ -167,6 +184,9 @@ def build_parser() -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]
     p = sub.add_parser("variants", help="list presets and parameters")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_variants)
+    from estimator.cli_eval import add_commands  # evaluate, sweep
+
+    add_commands(sub)
     return parser, sub
 
 

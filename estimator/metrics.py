@@ -82,7 +82,8 @@ def _rmse_max(values: FloatArray) -> tuple[float | None, float | None]:
 
 
 def compute_metrics(log: ImuLog, series: dict[str, FloatArray]) -> Metrics:
-    """Score one run's ``series`` (as ``RunResult.series``) against ``log``'s truth."""
+    """Score one run's ``series`` (as ``RunResult.series``, any variant kind) against
+    ``log``'s truth; the spin that stops is the log's raw gyro magnitude."""
     if "tilt_err_deg" not in series:
         return Metrics(None, None, None, None, None, None)
     tilt, heading = series["tilt_err_deg"], series["heading_err_deg"]
@@ -91,7 +92,6 @@ def compute_metrics(log: ImuLog, series: dict[str, FloatArray]) -> Metrics:
         mask &= log.score_mask
     tilt_rmse, tilt_max = _rmse_max(tilt[mask])
     head_rmse, head_max = _rmse_max(heading[mask])
-    recover, end_s = recover_time(
-        log.t, np.where(np.isfinite(tilt), tilt, np.inf), series["spin_dps"]
-    )
+    spin_dps = np.degrees(np.linalg.norm(log.gyro, axis=1)) if log.gyro is not None else tilt * 0
+    recover, end_s = recover_time(log.t, np.where(np.isfinite(tilt), tilt, np.inf), spin_dps)
     return Metrics(tilt_rmse, tilt_max, head_rmse, head_max, recover, end_s)

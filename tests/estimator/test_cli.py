@@ -189,3 +189,14 @@ def test_simulate_bad_input_exits_2(tmp_path: Path, capsys, args: list[str], fra
     assert main(["simulate", *args, "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert fragment in err and err.count("\n") == 1 and not out.exists()
+
+
+def test_replay_and_metrics_take_peers(tmp_path: Path, capsys, strobe_csv: Path) -> None:
+    out = tmp_path / "peers.csv"
+    assert main(["replay", str(strobe_csv), "--variant", "full,vqf", "--out", str(out)]) == 0
+    df = pd.read_csv(out)
+    vqf = df[df["variant"] == "vqf"]
+    assert vqf["r8"].notna().all() and vqf["wI_x"].isna().all()  # no DCM integrators in a peer
+    assert main(["metrics", str(strobe_csv), "--variant", "vqf,fusion", "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert table["vqf"]["tilt_rmse_deg"] < 5
