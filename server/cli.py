@@ -14,7 +14,10 @@ from pathlib import Path
 logger = logging.getLogger(__name__)
 
 
-def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path | None = None) -> None:
+def serve(
+    host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path | None = None,
+    *, access_log: bool = False,
+) -> None:  # fmt: skip
     """Run uvicorn (one worker) on ``create_app``; other settings come from ``DIZZY_*``."""
     import uvicorn
 
@@ -22,11 +25,14 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path | None
     from server.config import Settings
 
     settings = Settings(data_dir=Path(data_dir)) if data_dir is not None else Settings()
-    uvicorn.run(create_app(settings), host=host, port=port, workers=1, log_level="info")
+    uvicorn.run(
+        create_app(settings), host=host, port=port, workers=1, log_level="info",
+        access_log=access_log,
+    )  # fmt: skip
 
 
 def _cmd_serve(args: argparse.Namespace) -> int:
-    serve(host=args.host, port=args.port, data_dir=args.data_dir)
+    serve(host=args.host, port=args.port, data_dir=args.data_dir, access_log=args.access_log)
     return 0
 
 
@@ -39,6 +45,7 @@ def add_serve_command(subparsers: argparse._SubParsersAction) -> argparse.Argume
         "--data-dir", default=None,
         help="where the database and log files live (default: $DIZZY_DATA_DIR or .dizzy-data)",
     )  # fmt: skip
+    p.add_argument("--access-log", action="store_true", help="log every request")
     p.set_defaults(func=_cmd_serve)
     return p
 

@@ -1,8 +1,9 @@
 """The server's working memory around the estimator: bounded caches and the run pipeline.
 
 * parsed logs (float64, what the kernel reads): LRU with a byte budget (``log_cache_mb``);
-* run results as float32 copies for plotting: LRU with a byte budget (``run_cache_mb``); a
-  miss recomputes the run (deterministic, ~50 ms for 720 k samples);
+* run results as float32 copies for plotting, one entry per (run, series name): LRU with a
+  byte budget (``run_cache_mb``), so the series the dashboard shows stay while unread ones
+  are evicted first; a miss recomputes the run (deterministic, ~0.1-0.2 s for 720 k samples);
 * encoded series responses: LRU with a byte budget (``response_cache_mb``); their keys hold
   content-hash ids, so an entry never goes stale.
 
@@ -30,7 +31,8 @@ import estimator
 from estimator.log import ImuLog
 from estimator.metrics import compute_metrics
 from estimator.params import DcmParams
-from estimator.run import RunResult, run_variant
+from estimator.run import KernelInputs, RunResult, run_variant
+from estimator.setup import OUT_NAMES
 from server.config import Settings
 from server.storage import LogRecord, RunRecord, Store
 
@@ -78,13 +80,20 @@ class ByteLRU(Generic[V]):
                 self.used -= self._items.pop(key)[1]
 
 
-def log_nbytes(log: ImuLog) -> int:
-    arrays = [log.t, log.gyro, log.accel, log.mag, log.onboard, log.truth, *log.extra.values()]
-    return sum(a.nbytes for a in arrays if a is not None)
+@dataclass
+class LoadedLog:
+    """A parsed log and, once a run needed them, its kernel inputs (shared by every variant)."""
 
+    log: ImuLog
+    inputs: KernelInputs | None = None
 
-def series_nbytes(series: dict[str, npt.NDArray[np.float32]]) -> int:
-    return sum(a.nbytes for a in series.values())
+    @property
+    def nbytes(self) -> int:
+        log = self.log
+        arrays = [log.t, log.gyro, log.accel, log.mag, log.onboard, log.truth, *log.extra.values()]
+        if self.inputs is not None:
+            arrays += [self.inputs.mag, self.inputs.mag_new]
+        return sum(a.nbytes for a in arrays if a is not None)
 
 
 def finite_or_none(values: dict[str, Any]) -> dict[str, Any]:
@@ -116,28 +125,51 @@ class Engine:
         self.settings = settings
         self.store = store
         mb = 1024 * 1024
-        self.logs: ByteLRU[ImuLog] = ByteLRU(settings.log_cache_mb * mb, log_nbytes)
-        self.runs: ByteLRU[dict[str, npt.NDArray[np.float32]]] = ByteLRU(
-            settings.run_cache_mb * mb, series_nbytes
-        )
+        self.logs: ByteLRU[LoadedLog] = ByteLRU(settings.log_cache_mb * mb, lambda v: v.nbytes)
+        self.runs: ByteLRU[npt.NDArray[np.float32]] = ByteLRU(
+            settings.run_cache_mb * mb, lambda a: a.nbytes
+        )  # key: (run_id, series name)
         self.responses: ByteLRU[bytes] = ByteLRU(settings.response_cache_mb * mb, len)
         self._run_slots = threading.BoundedSemaphore(settings.max_concurrent_runs)
+        self._run_logs: dict[str, str] = {}  # run id -> log id, of runs with cached series
+
+    def _loaded(self, log_id: str) -> LoadedLog:
+        loaded = self.logs.get(log_id)
+        if loaded is None:
+            loaded = LoadedLog(self.store.read_log(log_id))
+            self.logs.put(log_id, loaded)
+        return loaded
 
     def load_log(self, log_id: str) -> ImuLog:
-        log = self.logs.get(log_id)
-        if log is None:
-            log = self.store.read_log(log_id)
-            self.logs.put(log_id, log)
-        return log
+        return self._loaded(log_id).log
+
+    def _inputs(self, log_id: str) -> tuple[ImuLog, KernelInputs]:
+        loaded = self._loaded(log_id)
+        if loaded.inputs is None:
+            loaded.inputs = KernelInputs.from_log(loaded.log)  # NotReplayableError if no gyro
+            self.logs.put(log_id, loaded)  # re-account its size
+        return loaded.log, loaded.inputs
 
     def forget_log(self, log_id: str) -> None:
         self.logs.drop(lambda k: k == log_id)
+        run_ids = self._run_ids_of(log_id)
+        self.runs.drop(lambda k: k[0] in run_ids)
         self.responses.drop(lambda k: isinstance(k, tuple) and log_id in k)
 
+    def _run_ids_of(self, log_id: str) -> set[str]:
+        return {rid for rid, lid in self._run_logs.items() if lid == log_id}
+
     def _replay(self, log_id: str, params: DcmParams, init: str) -> RunResult:
-        log = self.load_log(log_id)
+        log, inputs = self._inputs(log_id)
         with self._run_slots:
-            return run_variant(log, params, init=init)
+            return run_variant(log, params, init=init, inputs=inputs)
+
+    def _cache_series(self, run_id: str, log_id: str, result: RunResult) -> dict[str, Any]:
+        self._run_logs[run_id] = log_id
+        out = {name: arr.astype(np.float32) for name, arr in result.series.items()}
+        for name, arr in out.items():
+            self.runs.put((run_id, name), arr)
+        return out
 
     def create_run(self, req: RunRequest) -> tuple[RunRecord, bool]:
         """The run of ``req``: from the store when known (cached=True), else computed and stored."""
@@ -151,7 +183,8 @@ class Engine:
         result = self._replay(req.log.id, req.params, req.init)
         metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
         metrics = finite_or_none(metrics)
-        self.runs.put(run_id, _float32(result))
+        self._cache_series(run_id, req.log.id, result)
+        del result
         record = RunRecord(
             run_id=run_id, log_id=req.log.id, preset=req.preset, overrides=req.overrides,
             params=req.params.to_dict(), version=version, init=req.init, metrics=metrics,
@@ -160,13 +193,21 @@ class Engine:
         self.store.put_run(record)
         return record, False
 
-    def run_series(self, run: RunRecord) -> dict[str, npt.NDArray[np.float32]]:
-        """The run's series (float32, for plotting), recomputed on a cache miss."""
-        series = self.runs.get(run.run_id)
-        if series is None:
-            series = _float32(self.full_run(run))
-            self.runs.put(run.run_id, series)
-        return series
+    def run_series(self, run: RunRecord, names: list[str]) -> dict[str, npt.NDArray[np.float32]]:
+        """The named series of a run (float32, for plotting), recomputed on a cache miss."""
+        found = {name: self.runs.get((run.run_id, name)) for name in names}
+        if any(v is None for v in found.values()):
+            computed = self._cache_series(run.run_id, run.log_id, self.full_run(run))
+            found = {name: computed[name] for name in names}
+            for name in names:  # the requested ones become the most recently used
+                self.runs.get((run.run_id, name))
+        return found  # type: ignore[return-value]
+
+    def series_names(self, run: RunRecord) -> list[str]:
+        """Names a run's series endpoint serves (truth errors only when the log has truth)."""
+        log = self.store.get_log(run.log_id)
+        extra = ["tilt_err_deg", "heading_err_deg"] if log is not None and log.has_truth else []
+        return [*OUT_NAMES, *extra]
 
     def full_run(self, run: RunRecord) -> RunResult:
         """The run at full precision (not cached: for exports)."""
@@ -178,7 +219,3 @@ class Engine:
         t = np.arange(n) / 100.0
         accel = np.tile([0.0, 0.0, -1.0], (n, 1))
         run_variant(ImuLog(t=t, gyro=np.zeros((n, 3)), accel=accel), DcmParams())
-
-
-def _float32(result: RunResult) -> dict[str, npt.NDArray[np.float32]]:
-    return {name: arr.astype(np.float32) for name, arr in result.series.items()}

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 from estimator.errors import DizzyError, LogFormatError
-from estimator.importers import read_log
 from estimator.log import ImuLog
 from server.errors import RequestInputError
 from server.parse_worker import parse_in_child
@@ -32,7 +31,13 @@ MAX_NAME_CHARS = 200
 
 
 def parse_log(path: Path, *, filename: str | None, mapping: dict[str, Any] | None) -> ImuLog:
-    """The server's one call into the importers (the dispatcher picks the format)."""
+    """The server's one call into the importers (the dispatcher picks the format).
+
+    Imported here, not at module level: parsing happens in the parser child, so the server
+    process never loads pandas/h5py/pyulog (a smaller resident set).
+    """
+    from estimator.importers import read_log
+
     return read_log(path, filename=filename, mapping=mapping)
 
 

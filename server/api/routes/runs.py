@@ -5,7 +5,6 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-import pandas as pd
 from fastapi import APIRouter
 from fastapi.responses import StreamingResponse
 
@@ -79,6 +78,8 @@ def export_run_csv(run: RunDep, store: StoreDep, engine: EngineDep) -> Streaming
     del result
 
     def rows() -> Iterator[bytes]:
+        import pandas as pd  # only exports need it
+
         yield (",".join(csv_cell(c) for c in ["t", *names]) + "\n").encode()
         for start in range(0, block.shape[0], CSV_CHUNK_ROWS):
             chunk = pd.DataFrame(block[start : start + CSV_CHUNK_ROWS])

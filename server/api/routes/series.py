@@ -69,8 +69,8 @@ def read_run_series(
     body = engine.responses.get(key)
     if body is None:
         check_window(t0, t1, max_points, settings.max_series_points)
-        series = engine.run_series(run)
-        wanted = parse_names(names, list(series))
+        wanted = parse_names(names, engine.series_names(run))
+        series = engine.run_series(run, wanted)
         t = engine.store.read_columns(run.log_id, ["t"])["t"]
         body = encode(
             t, lambda ns: [series[n] for n in ns], wanted,
