@@ -62,6 +62,8 @@ let mode: "library" | "compare" | null = null;
 
 function show(next: "library" | "compare"): void {
   if (mode === next && next === "compare") return;
+  const info = variantsInfo.get();
+  if (!info) return; // still booting: boot() routes once the server answered
   unmount?.();
   unmount = null;
   compareHook = null;
@@ -69,8 +71,6 @@ function show(next: "library" | "compare"): void {
   if (next === "library") {
     unmount = mountLibrary(main, { api, openLog });
   } else {
-    const info = variantsInfo.get();
-    if (!info) return;
     const m = mountCompare(main, { api, info, goLibrary });
     unmount = m.unmount;
     compareHook = m.hook;
@@ -128,6 +128,7 @@ async function route(): Promise<void> {
 }
 
 window.addEventListener("popstate", () => {
+  if (!variantsInfo.get()) return; // boot() has not routed yet; it will read the URL
   // Back/forward: the URL is the state.
   const slug = /^\/s\//.test(location.pathname);
   if (!slug && location.hash.length > 1) {

@@ -214,6 +214,17 @@ export function createPanel(spec: PanelSpec, opts: PanelOptions): PanelHandle {
     const over = u.over;
     over.addEventListener("wheel", (e) => {
       if (!win) return;
+      // A plain vertical wheel scrolls the page (the panels are stacked); Ctrl/⌘/Alt + wheel
+      // zooms about the pointer; a horizontal wheel (trackpad swipe) pans.
+      if (!(e.ctrlKey || e.metaKey || e.altKey)) {
+        if (Math.abs(e.deltaX) > Math.abs(e.deltaY) && e.deltaX !== 0) {
+          e.preventDefault();
+          const [a, b] = win;
+          const dt = (e.deltaX / over.getBoundingClientRect().width) * (b - a);
+          opts.onWindow(a + dt, b + dt);
+        }
+        return;
+      }
       e.preventDefault();
       const rect = over.getBoundingClientRect();
       const frac = Math.min(1, Math.max(0, (e.clientX - rect.left) / rect.width));
