@@ -6,7 +6,6 @@ Nothing is read at import time: ``Settings()`` is built by the CLI (or a test) a
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from pydantic import Field
@@ -38,8 +37,9 @@ class Settings(BaseSettings):
     """Byte budget of the in-memory LRU of parsed logs (float64, the kernel's input)."""
     response_cache_mb: int = Field(64, ge=0)
     """Byte budget of the LRU of encoded series responses (ids are content hashes)."""
-    max_concurrent_runs: int = Field(max(1, os.cpu_count() or 1), ge=1)
-    """Kernel runs allowed at once (each holds ~26 x N float64 while it runs)."""
+    max_concurrent_runs: int = Field(1, ge=1)
+    """Runs computed at once (each holds ~30 x N float64 while it runs: 170 MB at 720 k
+    samples); 1 keeps a 1-hour log under 1 GB, more uses more cores."""
     parse_timeout_s: float = Field(120.0, gt=0)
     """A parse running longer is killed (its child process) and the upload refused (422)."""
     max_series_points: int = Field(20000, ge=2)

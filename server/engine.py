@@ -161,8 +161,7 @@ class Engine:
 
     def _replay(self, log_id: str, params: DcmParams, init: str) -> RunResult:
         log, inputs = self._inputs(log_id)
-        with self._run_slots:
-            return run_variant(log, params, init=init, inputs=inputs)
+        return run_variant(log, params, init=init, inputs=inputs)
 
     def _cache_series(self, run_id: str, log_id: str, result: RunResult) -> dict[str, Any]:
         self._run_logs[run_id] = log_id
@@ -180,11 +179,12 @@ class Engine:
             return known, True
         if not req.log.replayable:
             self.load_log(req.log.id).require_replayable()  # raises NotReplayableError
-        result = self._replay(req.log.id, req.params, req.init)
-        metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
-        metrics = finite_or_none(metrics)
-        self._cache_series(run_id, req.log.id, result)
-        del result
+        with self._run_slots:  # the full-precision result lives inside the slot only
+            result = self._replay(req.log.id, req.params, req.init)
+            metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
+            metrics = finite_or_none(metrics)
+            self._cache_series(run_id, req.log.id, result)
+            del result
         record = RunRecord(
             run_id=run_id, log_id=req.log.id, preset=req.preset, overrides=req.overrides,
             params=req.params.to_dict(), version=version, init=req.init, metrics=metrics,
@@ -197,7 +197,10 @@ class Engine:
         """The named series of a run (float32, for plotting), recomputed on a cache miss."""
         found = {name: self.runs.get((run.run_id, name)) for name in names}
         if any(v is None for v in found.values()):
-            computed = self._cache_series(run.run_id, run.log_id, self.full_run(run))
+            with self._run_slots:
+                full = self._replay(run.log_id, DcmParams(**run.params), run.init)
+                computed = self._cache_series(run.run_id, run.log_id, full)
+                del full
             found = {name: computed[name] for name in names}
             for name in names:  # the requested ones become the most recently used
                 self.runs.get((run.run_id, name))
@@ -211,7 +214,8 @@ class Engine:
 
     def full_run(self, run: RunRecord) -> RunResult:
         """The run at full precision (not cached: for exports)."""
-        return self._replay(run.log_id, DcmParams(**run.params), run.init)
+        with self._run_slots:
+            return self._replay(run.log_id, DcmParams(**run.params), run.init)
 
     def warm_up(self) -> None:
         """Load the compiled kernel (numba cache) with a tiny replay, off the request path."""

@@ -24,7 +24,7 @@ import os
 import secrets
 import sqlite3
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +33,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 import pyarrow as pa
+import pyarrow.feather as feather
 import pyarrow.ipc as ipc
 
 from estimator.log import RMAT_NAMES, SENSOR_COLUMNS, TRUE_RMAT_NAMES, ImuLog
@@ -168,20 +169,31 @@ def write_log_file(log: ImuLog, path: Path) -> None:
 
 
 def table_to_log(table: pa.Table) -> ImuLog:
-    """Inverse of :func:`log_to_table` (float64 arrays, copied out of the mapped file)."""
-    info = json.loads((table.schema.metadata or {}).get(b"dizzy", b"{}"))
-    names = set(table.column_names)
+    """Inverse of :func:`log_to_table` (float64 arrays, copied out of the table)."""
+    return read_log_file(lambda cols: table.select(cols), table.schema)
 
-    def col(name: str) -> npt.NDArray[Any]:
-        return table.column(name).to_numpy()
+
+def read_log_file(
+    read: Callable[[list[str]], pa.Table], schema: pa.Schema
+) -> ImuLog:
+    """Build the ``ImuLog`` one column group at a time (``read`` returns those columns), so
+    only one group's Arrow buffers are alive next to the log's own (writeable) arrays."""
+    info = json.loads((schema.metadata or {}).get(b"dizzy", b"{}"))
+    names = set(schema.names)
+
+    def block(cols: list[str]) -> list[npt.NDArray[Any]]:
+        table = read(cols)
+        return [np.array(table.column(c).to_numpy()) for c in cols]
 
     groups: dict[str, Any] = {}
     for group, cols in _GROUPS.items():
-        groups[group] = np.column_stack([col(c) for c in cols]) if cols[0] in names else None
-    mask = col(SCORE_MASK_COLUMN).astype(bool) if SCORE_MASK_COLUMN in names else None
+        groups[group] = np.column_stack(block(list(cols))) if cols[0] in names else None
+    mask = block([SCORE_MASK_COLUMN])[0].astype(bool) if SCORE_MASK_COLUMN in names else None
+    extras = info.get("extras", [])
+    extra = dict(zip(extras, block(extras), strict=True)) if extras else {}
     return ImuLog(
-        t=col("t"), score_mask=mask, extra={e: col(e) for e in info.get("extras", [])},
-        meta=info.get("meta", {}), warnings=info.get("warnings", []), **groups,
+        t=block(["t"])[0], score_mask=mask, extra=extra, meta=info.get("meta", {}),
+        warnings=info.get("warnings", []), **groups,
     )  # fmt: skip
 
 
@@ -315,7 +327,9 @@ class LocalStore:
         return ipc.open_file(source).read_all()
 
     def read_log(self, log_id: str) -> ImuLog:
-        return table_to_log(self._open_table(log_id))
+        path = str(self._log_path(log_id))
+        schema = ipc.open_file(pa.memory_map(path, "r")).schema
+        return read_log_file(lambda cols: feather.read_table(path, columns=cols), schema)
 
     def read_columns(self, log_id: str, names: list[str]) -> dict[str, npt.NDArray[np.float64]]:
         """The named columns, zero-copy views into the memory-mapped file."""
