@@ -25,13 +25,15 @@ from estimator.errors import (
     ParamError,
     UnknownFormatError,
 )
-from server import parse_worker
+from server import parse_worker, viewer_routes
 from server.api.routes import health, logs, runs, series, variants, views
 from server.config import Settings
 from server.engine import Engine
 from server.errors import RequestInputError
 from server.samples import load_samples
 from server.storage import LocalStore
+from server.viewer3d import viewer_lifespan
+from server.viewer_data import EngineViewerData
 
 logger = logging.getLogger(__name__)
 
@@ -112,13 +114,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         store = await run_in_threadpool(LocalStore, settings.data_dir)
         engine = Engine(settings, store)
         app.state.settings, app.state.store, app.state.engine = settings, store, engine
+        app.state.viewer_data = EngineViewerData(engine)
         await run_in_threadpool(load_samples, store, settings)
         if settings.warmup:
             await run_in_threadpool(engine.warm_up)
             await run_in_threadpool(parse_worker.warm_up)
         logger.info("dizzy server ready, data in %s", settings.data_dir)
         try:
-            yield
+            if settings.viewer:
+                async with viewer_lifespan(app, port=settings.viewer_port):
+                    yield
+            else:
+                yield
         finally:
             store.close()
 
@@ -130,7 +137,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         generate_unique_id_function=operation_id,
     )
     app.state.settings = settings
-    for module in (health, variants, logs, series, runs, views):
+    for module in (health, variants, logs, series, runs, views, viewer_routes):
         app.include_router(module.router)
     add_error_handlers(app)
     add_frontend(app, settings.web_dist)

@@ -46,6 +46,11 @@ class Settings(BaseSettings):
     """Upper bound of the max_points query parameter of the series endpoints."""
     max_ui_state_kb: int = Field(16, gt=0)
     """Size cap of a permalink's free-form ``ui`` object (JSON), kB."""
+    viewer: bool = True
+    """Run the viser 3D viewer in this process (on loopback, relayed at /viser/); off: the
+    3D endpoints answer 503. One uvicorn worker runs viser: scenes live in its memory."""
+    viewer_port: int = Field(0, ge=0, le=65535)
+    """viser's loopback port (0: a free one); only the app's relay talks to it."""
     warmup: bool = True
     """Run the kernel once on a tiny log at start so the first real run pays no JIT load."""
 

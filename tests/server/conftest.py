@@ -19,7 +19,9 @@ SPIKE_AT = 12_345  # sample index of the one-sample gx spike in ``spin_csv``
 
 
 def make_settings(data_dir: Path, **overrides: Any) -> Settings:
-    base: dict[str, Any] = {"data_dir": data_dir, "sample_logs_dir": None, "web_dist": None}
+    base: dict[str, Any] = {
+        "data_dir": data_dir, "sample_logs_dir": None, "web_dist": None, "viewer": False,
+    }  # fmt: skip
     return Settings(**{**base, **overrides})
 
 
