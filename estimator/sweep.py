@@ -330,7 +330,10 @@ def _run_tasks(todo, logs, metric, out, columns, client, progress) -> None:  # t
 
         bar = tqdm(total=len(todo), desc="sweep", unit="set", dynamic_ncols=True)
     try:
-        logs_future = client.scatter(logs, broadcast=True)
+        # hash=False: a fresh key per sweep. With content-hash keys, a second sweep over the
+        # same logs can reuse a key the scheduler is still releasing from the first sweep,
+        # and its tasks are then cancelled for "lost dependencies".
+        logs_future = client.scatter(logs, broadcast=True, hash=False)
         futures = [client.submit(_task, o, s, logs_future, metric, k, key=f"sweep-{k}", pure=False)
                    for o, s, k in todo]  # fmt: skip
         for i, fut in enumerate(as_completed(futures), 1):
