@@ -34,6 +34,44 @@ TRUTH_COLOR = "#b0b0b0"
 SPACING_M = 1.6
 BOARD_DIMS = (0.7, 1.0, 0.06)  # body x (wing span), y (nose), z (thickness)
 HIDDEN_WXYZ = (1.0, 0.0, 0.0, 0.0)
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class CameraPose:
+    """A viewer camera in viser world coordinates (ENU, m): where it is, what it looks at.
+
+    Attributes:
+        position: the camera's centre.
+        look_at: the orbit point it looks at.
+        up_direction: the world direction shown as up (z = Up by default).
+    """
+
+    position: Vec3
+    look_at: Vec3
+    up_direction: Vec3 = (0.0, 0.0, 1.0)
+
+    @classmethod
+    def of_client(cls, camera: viser.CameraHandle) -> CameraPose:
+        """What a client's camera shows now."""
+        return cls(_vec3(camera.position), _vec3(camera.look_at), _vec3(camera.up_direction))
+
+    def apply(self, camera: viser.CameraHandle) -> None:
+        """Move a client's camera here (up first: position and look_at keep it)."""
+        camera.up_direction = self.up_direction
+        camera.position = self.position
+        camera.look_at = self.look_at
+
+
+def _vec3(v: npt.ArrayLike) -> Vec3:
+    a = np.asarray(v, dtype=np.float64).reshape(3)
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def default_camera(n_bodies: int) -> CameraPose:
+    """South of the row of boards, raised, looking north at the middle: every board in view."""
+    d = max(4.0, 0.95 * SPACING_M * max(n_bodies, 1))
+    return CameraPose(position=(0.0, -0.85 * d, 0.5 * d), look_at=(0.0, 0.0, 0.0))
 
 
 def parse_color(color: str) -> Rgb:
@@ -83,12 +121,15 @@ class SceneSpec:
         bodies: the boards, in slot order (truth first when present).
         turntable: draw a platter under the truth board.
         time_s: the current replay time (set by the dashboard).
+        camera: the view's camera: new clients start there; the last camera any client of
+            the view reported (so the dashboard can keep it in a permalink).
     """
 
     log_id: str
     bodies: list[BodySpec]
     turntable: bool = False
     time_s: float = 0.0
+    camera: CameraPose | None = None
 
     @property
     def truth(self) -> BodySpec | None:
@@ -139,6 +180,12 @@ class ClientScene:
                 self.time_label.text = f"t = {when:.3f} s"
         self.shown_s = when
 
+    def shown_wxyz(self) -> dict[str, list[float] | None]:
+        """What this client shows: each board's world quaternion (``None`` while hidden)."""
+        return {
+            key: [float(x) for x in h.wxyz] if h.visible else None for key, h in self.frames.items()
+        }
+
     def clear(self, message: str | None = None) -> None:
         """Remove this view's nodes (when the view is deleted); leave ``message`` instead."""
         self.client.scene.reset()
@@ -180,6 +227,7 @@ def build_client_scene(client: viser.ClientHandle, spec: SceneSpec) -> ClientSce
         out.time_label = scene.add_label("/time", "", position=(0.0, -1.4, -0.7),
                                          anchor="top-center")  # fmt: skip
         out.apply(spec.poses_at(spec.time_s), spec.time_s)  # same atomic update as the nodes
+        (spec.camera or default_camera(n)).apply(client.camera)
     return out
 
 

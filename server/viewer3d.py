@@ -15,6 +15,11 @@ the request path of the new connection (at viser's connection level, before any 
 flows), remembers ``client_id -> token``, and when viser declares the client connected
 (after the client's first camera message) builds that view's scene on that client only.
 
+Camera: a view may ask for an initial camera (``SceneSpec.camera``, default: every board in
+view); each new client of the view starts there, and every camera message a client of the view
+sends afterwards (orbit, zoom, resize) becomes the view's camera, which the dashboard reads back
+(``camera(token)``) to keep in its permalink.
+
 Time: ``set_time(token, t)`` computes every board's attitude once and sends it to each client
 of the view as one atomic update (``client.atomic()``), never one message per sample.
 """
@@ -34,7 +39,7 @@ import viser
 from fastapi import FastAPI
 from fastapi.concurrency import run_in_threadpool
 
-from server.scene import ClientScene, SceneSpec, build_client_scene
+from server.scene import CameraPose, ClientScene, SceneSpec, build_client_scene
 
 logger = logging.getLogger(__name__)
 
@@ -139,6 +144,33 @@ class ViewerHub:
         with self._lock:
             return list(self._views.get(token, {}).values())
 
+    def camera(self, token: str) -> CameraPose | None:
+        """The view's camera: the last one a client reported, else the one it was created with.
+
+        Raises:
+            UnknownSceneError: unknown token.
+        """
+        spec = self.scene(token)
+        with self._lock:
+            return spec.camera
+
+    def set_camera(self, token: str, camera: CameraPose) -> int:
+        """Move the camera of every client of the view (and of clients to come).
+
+        Returns:
+            How many live clients were moved.
+
+        Raises:
+            UnknownSceneError: unknown token.
+        """
+        spec = self.scene(token)
+        with self._lock:
+            spec.camera = camera
+            views = list(self._views.get(token, {}).values())
+        for view in views:
+            camera.apply(view.client.camera)
+        return len(views)
+
     def delete_scene(self, token: str) -> bool:
         """Forget a view; its open clients are cleared and told so. False if unknown."""
         with self._lock:
@@ -206,6 +238,14 @@ class ViewerHub:
         with self._lock:
             if token in self._views:
                 self._views[token][client.client_id] = view
+
+        def camera_moved(camera: viser.CameraHandle) -> None:
+            pose = CameraPose.of_client(camera)
+            with self._lock:
+                if self._scenes.get(token) is spec:
+                    spec.camera = pose
+
+        client.camera.on_update(camera_moved)
         if view.shown_s != spec.time_s:  # the dashboard moved time while we built
             view.apply(spec.poses_at(spec.time_s), spec.time_s)
 

@@ -7,8 +7,13 @@ Routes (all relative, so the app works behind a reverse proxy at any path prefix
   ``GET viser/?token=<token>`` and ``GET viser/<token>`` redirect there (relative Location);
 * ``WS viser/<token>`` relays, frame for frame and both ways, to viser on loopback, passing
   viser's ``viser-v<version>`` subprotocol through (viser rejects a mismatch with close 1002);
-* ``POST /api/scenes`` ``{log_id, run_ids, truth}`` -> ``{token, url}``; ``GET|DELETE
-  /api/scenes/{token}``; ``PUT /api/scenes/{token}/time`` ``{t}``;
+* ``POST /api/scenes`` ``{log_id, run_ids, labels?, colors?, truth?, turntable?, t?, camera?}``
+  -> ``{token, url, bodies, t_range, t, clients, camera}``; ``GET|DELETE /api/scenes/{token}``;
+  ``PUT /api/scenes/{token}/time`` ``{t}``;
+* ``GET|PUT /api/scenes/{token}/camera`` ``{position, look_at, up_direction}`` (viser world
+  = ENU, m): the view's camera (the last one a client reported) / move every client's camera;
+* ``GET /api/scenes/{token}/clients``: what each live client shows (time, board quaternions,
+  camera), read back from the server's scene handles (for tests and diagnostics);
 * ``GET /api/strobe?run_ids=a,b&t0=&t1=&refs=0,90&reference=truth|mag|run:<id>``.
 
 The app provides run data through :class:`ViewerData` (``app.state.viewer_data``) and the
@@ -30,14 +35,14 @@ import viser
 import websockets
 from fastapi import APIRouter, Depends, HTTPException, Query, Request, WebSocket
 from fastapi.responses import FileResponse, HTMLResponse, RedirectResponse, Response
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 from starlette.websockets import WebSocketDisconnect
 from websockets.typing import Subprotocol
 
 from estimator.log import ImuLog
 from estimator.replay3d import rmat_rows
 from estimator.strobe import DEFAULT_MIN_RATE_DPS, strobe_runs
-from server.scene import PALETTE, TRUTH_COLOR, BodySpec, SceneSpec, parse_color
+from server.scene import PALETTE, TRUTH_COLOR, BodySpec, CameraPose, SceneSpec, parse_color
 from server.viewer3d import EXPIRED, UnknownSceneError, ViewerHub
 
 logger = logging.getLogger(__name__)
@@ -90,6 +95,37 @@ router = APIRouter(tags=["viewer"])
 # --- schemas ----------------------------------------------------------------------------
 
 
+Finite3 = tuple[float, float, float]
+
+
+class CameraPublic(BaseModel):
+    """A camera in the viewer's world frame (ENU: x = East, y = North, z = Up; m)."""
+
+    model_config = ConfigDict(allow_inf_nan=False)
+
+    position: Finite3
+    look_at: Finite3
+    """The orbit point the camera looks at (must differ from ``position``)."""
+    up_direction: Finite3 = (0.0, 0.0, 1.0)
+
+    @model_validator(mode="after")
+    def _not_degenerate(self) -> CameraPublic:
+        if self.position == self.look_at:
+            raise ValueError("camera look_at must differ from position")
+        if not any(self.up_direction):
+            raise ValueError("camera up_direction must be nonzero")
+        return self
+
+    def pose(self) -> CameraPose:
+        return CameraPose(self.position, self.look_at, self.up_direction)
+
+    @classmethod
+    def of(cls, pose: CameraPose | None) -> CameraPublic | None:
+        if pose is None:
+            return None
+        return cls(position=pose.position, look_at=pose.look_at, up_direction=pose.up_direction)
+
+
 class SceneCreate(BaseModel):
     """A 3D view of some runs of one log."""
 
@@ -105,6 +141,8 @@ class SceneCreate(BaseModel):
     """Draw a turntable platter; default: for the simulator's bench logs."""
     t: float | None = None
     """Initial time, s (default: the log's start)."""
+    camera: CameraPublic | None = None
+    """Initial camera of new clients (default: south of the boards, every board in view)."""
 
 
 class BodyPublic(BaseModel):
@@ -123,6 +161,17 @@ class ScenePublic(BaseModel):
     t_range: tuple[float, float]
     t: float
     clients: int
+    camera: CameraPublic | None
+    """The view's camera: the last one a client reported, else the requested one."""
+
+
+class ClientView(BaseModel):
+    client_id: int
+    t: float | None
+    """The time this client's boards show, s."""
+    wxyz: dict[str, list[float] | None]
+    """Body key -> the board's world quaternion as sent to the client (``None``: hidden)."""
+    camera: CameraPublic | None
 
 
 class SceneTime(BaseModel):
@@ -153,6 +202,7 @@ def _public(hub: ViewerHub, token: str) -> ScenePublic:
         bodies=[BodyPublic(key=b.key, label=b.label, color=b.color, kind=b.kind)
                 for b in spec.bodies],
         t_range=spec.t_range, t=spec.time_s, clients=len(hub.client_scenes(token)),
+        camera=CameraPublic.of(hub.camera(token)),
     )  # fmt: skip
 
 
@@ -181,7 +231,8 @@ def build_scene_spec(body: SceneCreate, data: ViewerData) -> SceneSpec:
             color or PALETTE[i % len(PALETTE)], log.t, rmat_rows(series),
         ))  # fmt: skip
     turntable = _is_bench_log(log) if body.turntable is None else body.turntable
-    spec = SceneSpec(log_id=body.log_id, bodies=bodies, turntable=turntable)
+    spec = SceneSpec(log_id=body.log_id, bodies=bodies, turntable=turntable,
+                     camera=body.camera.pose() if body.camera else None)  # fmt: skip
     lo, hi = spec.t_range
     spec.time_s = lo if body.t is None else min(max(body.t, lo), hi)
     return spec
@@ -211,6 +262,44 @@ def update_scene_time(token: str, body: SceneTime, hub: HubDep) -> SceneTimeSet:
         raise HTTPException(404, "scene not found") from None
     ms = None if hub.last_frame_s is None else hub.last_frame_s * 1000.0
     return SceneTimeSet(t=shown, frame_ms=ms)
+
+
+@router.get("/api/scenes/{token}/camera")
+def read_scene_camera(token: str, hub: HubDep) -> CameraPublic:
+    """The view's camera (404 before any is known: no camera asked for and no client yet)."""
+    try:
+        camera = hub.camera(token)
+    except UnknownSceneError:
+        raise HTTPException(404, "scene not found") from None
+    if camera is None:
+        raise HTTPException(404, "no camera yet: no client has shown this view")
+    return CameraPublic.of(camera)  # type: ignore[return-value]
+
+
+@router.put("/api/scenes/{token}/camera")
+def update_scene_camera(token: str, body: CameraPublic, hub: HubDep) -> ScenePublic:
+    """Move the camera of every client of the view, and of its clients to come."""
+    try:
+        hub.set_camera(token, body.pose())
+        return _public(hub, token)
+    except UnknownSceneError:
+        raise HTTPException(404, "scene not found") from None
+
+
+@router.get("/api/scenes/{token}/clients")
+def read_scene_clients(token: str, hub: HubDep) -> list[ClientView]:
+    """What each live client of the view shows, read back from the server's scene handles."""
+    if not hub.has_scene(token):
+        raise HTTPException(404, "scene not found")
+    out = []
+    for view in hub.client_scenes(token):
+        try:
+            camera = CameraPublic.of(CameraPose.of_client(view.client.camera))
+        except (AssertionError, ValueError):  # no camera message from this client yet
+            camera = None
+        out.append(ClientView(client_id=view.client.client_id, t=view.shown_s,
+                              wxyz=view.shown_wxyz(), camera=camera))  # fmt: skip
+    return out
 
 
 @router.delete("/api/scenes/{token}", status_code=204)

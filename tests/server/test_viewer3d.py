@@ -322,3 +322,87 @@ def test_scene_defaults(http: httpx.Client) -> None:
     assert [b["color"] for b in scene["bodies"]][1:] == ["#00ff00", "#d62728"]
     no_truth = create(http, "strobe:full", truth=False)
     assert [b["kind"] for b in no_truth["bodies"]] == ["variant"]
+
+
+def moved_camera(position: tuple[float, float, float]) -> bytes:
+    msg = _messages.ViewerCameraMessage(
+        wxyz=(1.0, 0.0, 0.0, 0.0), position=position, fov=1.0, near=0.01, far=100.0,
+        image_height=480, image_width=640, look_at=(0.5, 0.0, 0.0), up_direction=(0.0, 0.0, 1.0),
+    )  # fmt: skip
+    return msgspec.msgpack.encode(msg.as_serializable_dict())
+
+
+def test_a_view_asks_for_its_camera_and_remembers_where_a_client_moved_it(
+    http: httpx.Client, base: str, app: FastAPI
+) -> None:
+    asked = {"position": [1.0, -6.0, 3.0], "look_at": [0.5, 0.0, 0.0], "up_direction": [0, 0, 1]}
+    scene = create(http, "strobe:baseline", "strobe:full", camera=asked)
+    token, hub = scene["token"], hub_of(app)
+    assert scene["camera"] == asked
+
+    async def go() -> list[dict[str, Any]]:
+        client = await open_view(base, token)
+        wait_for_clients(hub, token)
+        # the new client is told the view's camera
+        got = [m for m in client.messages if m["type"].startswith("SetCamera")]
+        if not any(m["type"] == "SetCameraLookAtMessage" for m in got):
+            await client.read_until(lambda m: m["type"] == "SetCameraLookAtMessage")
+        # the user orbits: the client reports its camera, which becomes the view's
+        await client.ws.send(moved_camera((2.0, -5.0, 4.0)))
+        deadline = time.monotonic() + 5
+        while http.get(f"/api/scenes/{token}/camera").json()["position"] != [2.0, -5.0, 4.0]:
+            assert time.monotonic() < deadline, "the moved camera was not recorded"
+            await asyncio.sleep(0.02)
+        clients = http.get(f"/api/scenes/{token}/clients").json()
+        await client.ws.close()
+        return [*client.messages, {"clients": clients}]
+
+    messages = asyncio.run(go())
+    look = next(m for m in messages if m.get("type") == "SetCameraLookAtMessage")
+    assert list(look["look_at"]) == pytest.approx([0.5, 0.0, 0.0])
+    pos = next(m for m in messages if m.get("type") == "SetCameraPositionMessage")
+    assert list(pos["position"]) == pytest.approx([1.0, -6.0, 3.0])
+    (client,) = messages[-1]["clients"]
+    assert client["camera"]["position"] == [2.0, -5.0, 4.0]
+    assert set(client["wxyz"]) == {"truth", "run:strobe:baseline", "run:strobe:full"}
+    assert http.get(f"/api/scenes/{token}").json()["camera"]["position"] == [2.0, -5.0, 4.0]
+
+
+def test_the_clients_endpoint_reads_back_the_boards_at_the_set_time(
+    http: httpx.Client, base: str, app: FastAPI, data: FakeViewerData
+) -> None:
+    scene = create(http, "strobe:full", truth=False)
+    token, hub = scene["token"], hub_of(app)
+    log = data.logs["strobe"]
+
+    async def go() -> list[dict[str, Any]]:
+        client = await open_view(base, token)
+        wait_for_clients(hub, token)
+        http.put(f"/api/scenes/{token}/time", json={"t": float(log.t[1400])}).raise_for_status()
+        clients = http.get(f"/api/scenes/{token}/clients").json()
+        await client.ws.close()
+        return clients
+
+    (shown,) = asyncio.run(go())
+    assert shown["t"] == pytest.approx(log.t[1400])
+    R = quat_wxyz_to_matrix(np.asarray(shown["wxyz"]["run:strobe:full"]))
+    assert angle_deg(R, expected_world_R(data, "run:strobe:full", 1400)) < 1e-3
+
+
+def test_camera_requests_are_checked(http: httpx.Client) -> None:
+    token = create(http, "strobe:full")["token"]
+    same = {"position": [1, 1, 1], "look_at": [1, 1, 1]}
+    r = http.post(
+        "/api/scenes", json={"log_id": "strobe", "run_ids": ["strobe:full"], "camera": same}
+    )
+    assert r.status_code == 422 and "look_at" in r.text
+    r = http.put(
+        f"/api/scenes/{token}/camera", json={"position": [0, 0, "x"], "look_at": [0, 0, 0]}
+    )
+    assert r.status_code == 422
+    moved = http.put(
+        f"/api/scenes/{token}/camera", json={"position": [0, -3, 1], "look_at": [0, 0, 0]}
+    )
+    assert moved.status_code == 200 and moved.json()["camera"]["position"] == [0, -3, 1]
+    assert http.get("/api/scenes/nosuch/camera").status_code == 404
+    assert http.get("/api/scenes/nosuch/clients").status_code == 404
