@@ -29,6 +29,9 @@ class Settings(BaseSettings):
     """Logs loaded (once, idempotently) at start and listed publicly as samples; None: none."""
     web_dist: Path | None = REPO_ROOT / "web" / "dist"
     """The built dashboard (index.html + assets/); served at / when index.html exists."""
+    variants_file: Path | None = None
+    """Saved custom variants (``dizzy sweep --save-as``) offered next to the presets; None: the
+    estimator's default (``$DIZZY_VARIANTS_FILE``, else ~/.config/dizzy/variants.json)."""
     public_listing: bool = True
     """List logs their owners marked public in GET /api/logs (sample logs are always listed)."""
     run_cache_mb: int = Field(256, ge=0)

@@ -7,8 +7,8 @@
 * encoded series responses: LRU with a byte budget (``response_cache_mb``); their keys hold
   content-hash ids, so an entry never goes stale.
 
-All estimator math is the estimator's (``run_variant``, ``compute_metrics``); this module only
-decides what to keep.
+All estimator math is the estimator's (``variants.run_spec`` for DCM presets and peers alike,
+``compute_metrics``); this module only decides what to keep.
 """
 
 from __future__ import annotations
@@ -31,8 +31,10 @@ import estimator
 from estimator.log import ImuLog
 from estimator.metrics import compute_metrics
 from estimator.params import DcmParams
+from estimator.peers import PeerResult
 from estimator.run import KernelInputs, RunResult, run_variant
 from estimator.setup import OUT_NAMES
+from estimator.variants import VariantSpec, run_spec
 from server.config import Settings
 from server.storage import LogRecord, RunRecord, Store
 
@@ -103,9 +105,17 @@ def finite_or_none(values: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def run_id_for(log_id: str, params: DcmParams, init: str, version: str) -> str:
-    """Content identity of a run: (log, full parameter set, initialisation, estimator version)."""
-    key = {"log": log_id, "params": params.to_dict(), "init": init, "version": version}
+TRUTH_SERIES = ["tilt_err_deg", "heading_err_deg"]
+
+
+def run_id_for(log_id: str, spec: VariantSpec, init: str, version: str) -> str:
+    """Content identity of a run: (log, estimator kind, full parameter set, initialisation,
+    estimator version). Peers start themselves: their ``init`` is not part of it."""
+    key: dict[str, Any] = {"log": log_id, "params": spec.params, "version": version}
+    if spec.kind == "dcm":
+        key["init"] = init
+    else:
+        key["kind"] = spec.kind
     return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:32]
 
 
@@ -114,8 +124,13 @@ class RunRequest:
     log: LogRecord
     preset: str
     overrides: dict[str, Any]
-    params: DcmParams
+    spec: VariantSpec
     init: str
+
+
+def spec_of(run: RunRecord) -> VariantSpec:
+    """The stored run's variant (its full parameters, whatever presets have become since)."""
+    return VariantSpec(kind=run.kind, preset=run.preset, params=dict(run.params))
 
 
 class Engine:
@@ -159,11 +174,13 @@ class Engine:
     def _run_ids_of(self, log_id: str) -> set[str]:
         return {rid for rid, lid in self._run_logs.items() if lid == log_id}
 
-    def _replay(self, log_id: str, params: DcmParams, init: str) -> RunResult:
+    def _replay(self, log_id: str, spec: VariantSpec, init: str) -> RunResult | PeerResult:
         log, inputs = self._inputs(log_id)
-        return run_variant(log, params, init=init, inputs=inputs)
+        return run_spec(log, spec, init=init, inputs=inputs)
 
-    def _cache_series(self, run_id: str, log_id: str, result: RunResult) -> dict[str, Any]:
+    def _cache_series(
+        self, run_id: str, log_id: str, result: RunResult | PeerResult
+    ) -> dict[str, Any]:
         self._run_logs[run_id] = log_id
         out = {name: arr.astype(np.float32) for name, arr in result.series.items()}
         for name, arr in out.items():
@@ -173,22 +190,24 @@ class Engine:
     def create_run(self, req: RunRequest) -> tuple[RunRecord, bool]:
         """The run of ``req``: from the store when known (cached=True), else computed and stored."""
         version = estimator.__version__
-        run_id = run_id_for(req.log.id, req.params, req.init, version)
+        run_id = run_id_for(req.log.id, req.spec, req.init, version)
         known = self.store.get_run(run_id)
         if known is not None:
             return known, True
         if not req.log.replayable:
             self.load_log(req.log.id).require_replayable()  # raises NotReplayableError
         with self._run_slots:  # the full-precision result lives inside the slot only
-            result = self._replay(req.log.id, req.params, req.init)
+            result = self._replay(req.log.id, req.spec, req.init)
             metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
             metrics = finite_or_none(metrics)
             self._cache_series(run_id, req.log.id, result)
+            names = list(result.series)
             del result
         record = RunRecord(
             run_id=run_id, log_id=req.log.id, preset=req.preset, overrides=req.overrides,
-            params=req.params.to_dict(), version=version, init=req.init, metrics=metrics,
-            created_at=datetime.now(UTC).isoformat(timespec="seconds"),
+            params=dict(req.spec.params), version=version, init=req.init, metrics=metrics,
+            created_at=datetime.now(UTC).isoformat(timespec="seconds"), kind=req.spec.kind,
+            series=names,
         )  # fmt: skip
         self.store.put_run(record)
         return record, False
@@ -198,7 +217,7 @@ class Engine:
         found = {name: self.runs.get((run.run_id, name)) for name in names}
         if any(v is None for v in found.values()):
             with self._run_slots:
-                full = self._replay(run.log_id, DcmParams(**run.params), run.init)
+                full = self._replay(run.log_id, spec_of(run), run.init)
                 computed = self._cache_series(run.run_id, run.log_id, full)
                 del full
             found = {name: computed[name] for name in names}
@@ -208,14 +227,16 @@ class Engine:
 
     def series_names(self, run: RunRecord) -> list[str]:
         """Names a run's series endpoint serves (truth errors only when the log has truth)."""
-        log = self.store.get_log(run.log_id)
-        extra = ["tilt_err_deg", "heading_err_deg"] if log is not None and log.has_truth else []
+        if run.series:
+            return list(run.series)
+        log = self.store.get_log(run.log_id)  # a run stored before runs listed their series
+        extra = TRUTH_SERIES if log is not None and log.has_truth else []
         return [*OUT_NAMES, *extra]
 
-    def full_run(self, run: RunRecord) -> RunResult:
+    def full_run(self, run: RunRecord) -> RunResult | PeerResult:
         """The run at full precision (not cached: for exports)."""
         with self._run_slots:
-            return self._replay(run.log_id, DcmParams(**run.params), run.init)
+            return self._replay(run.log_id, spec_of(run), run.init)
 
     def warm_up(self) -> None:
         """Load the compiled kernel (numba cache) with a tiny replay, off the request path."""

@@ -27,9 +27,17 @@ class HealthPublic(BaseModel):
 
 
 class PresetPublic(BaseModel):
+    """One variant the server can run: a DCM preset, a peer estimator or a saved custom one."""
+
     name: str
+    kind: Literal["dcm", "vqf", "vqf_offline", "fusion"]
     description: str
     params: dict[str, Any]
+    """The full parameter set (every name of ``param_schema``)."""
+    param_schema: dict[str, Any]
+    """JSON schema of this kind's parameters (overrides are validated against it)."""
+    base: str | None = None
+    """For a custom variant: the preset or peer it was derived from."""
 
 
 class SeriesDoc(BaseModel):
@@ -93,6 +101,10 @@ class RunPublic(BaseModel):
     run_id: str
     log_id: str
     preset: str
+    kind: str
+    """``dcm`` or the peer estimator (``vqf``, ``vqf_offline``, ``fusion``)."""
+    series: list[str]
+    """The series this run serves at ``/series`` (DCM and peers have different ones)."""
     overrides: dict[str, Any]
     params: dict[str, Any]
     version: str
@@ -153,3 +165,5 @@ class PermalinkPublic(BaseModel):
     current_version: str
     version_changed: bool
     params: list[dict[str, Any]]
+    """Per variant of ``state.variants``, pinned when shared: ``{kind, preset, params}`` with
+    the full parameter set."""

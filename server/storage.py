@@ -79,6 +79,10 @@ class RunRecord:
     init: str
     metrics: dict[str, Any]
     created_at: str
+    kind: str = "dcm"
+    """The estimator: ``dcm`` or a peer (``vqf``, ``vqf_offline``, ``fusion``)."""
+    series: list[str] = field(default_factory=list)
+    """The names of the series the run has (they differ between kinds)."""
 
 
 @dataclass
@@ -122,7 +126,7 @@ CREATE TABLE IF NOT EXISTS logs (
 CREATE TABLE IF NOT EXISTS runs (
     run_id TEXT PRIMARY KEY, log_id TEXT NOT NULL, preset TEXT NOT NULL, overrides TEXT NOT NULL,
     params TEXT NOT NULL, version TEXT NOT NULL, init TEXT NOT NULL, metrics TEXT NOT NULL,
-    created_at TEXT NOT NULL
+    created_at TEXT NOT NULL, kind TEXT NOT NULL DEFAULT 'dcm', series TEXT NOT NULL DEFAULT '[]'
 );
 CREATE INDEX IF NOT EXISTS runs_log ON runs(log_id);
 CREATE TABLE IF NOT EXISTS views (
@@ -130,6 +134,7 @@ CREATE TABLE IF NOT EXISTS views (
     created_at TEXT NOT NULL
 );
 """
+_RUN_COLUMNS_ADDED = {"kind": "TEXT NOT NULL DEFAULT 'dcm'", "series": "TEXT NOT NULL DEFAULT '[]'"}
 _JSON_LOG = ("sensors", "warnings", "columns", "meta")
 _BOOL_LOG = ("has_truth", "replayable", "public", "sample")
 
@@ -214,9 +219,18 @@ class LocalStore:
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=FULL")
         self._db.executescript(_SCHEMA)
+        self._migrate()
         self.recover()
 
     # -- housekeeping -----------------------------------------------------------------------
+
+    def _migrate(self) -> None:
+        """Add the columns later versions introduced to a database an earlier one created."""
+        have = {row["name"] for row in self._db.execute("PRAGMA table_info(runs)")}
+        with self._tx() as db:
+            for name, decl in _RUN_COLUMNS_ADDED.items():
+                if name not in have:
+                    db.execute(f"ALTER TABLE runs ADD COLUMN {name} {decl}")
 
     def recover(self) -> None:
         """Delete what an interrupted write may have left: temp files and row-less log files."""
@@ -341,11 +355,13 @@ class LocalStore:
     def put_run(self, record: RunRecord) -> None:
         with self._tx() as db:
             db.execute(
-                "INSERT OR IGNORE INTO runs VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                "INSERT OR IGNORE INTO runs (run_id, log_id, preset, overrides, params, version,"
+                " init, metrics, created_at, kind, series) VALUES (?,?,?,?,?,?,?,?,?,?,?)",
                 (
                     record.run_id, record.log_id, record.preset, json.dumps(record.overrides),
                     json.dumps(record.params), record.version, record.init,
-                    json.dumps(record.metrics), record.created_at,
+                    json.dumps(record.metrics), record.created_at, record.kind,
+                    json.dumps(record.series),
                 ),
             )  # fmt: skip
 
@@ -355,7 +371,7 @@ class LocalStore:
         if row is None:
             return None
         data = dict(row)
-        for k in ("overrides", "params", "metrics"):
+        for k in ("overrides", "params", "metrics", "series"):
             data[k] = json.loads(data[k])
         return RunRecord(**data)
 

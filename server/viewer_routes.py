@@ -42,7 +42,15 @@ from websockets.typing import Subprotocol
 from estimator.log import ImuLog
 from estimator.replay3d import rmat_rows
 from estimator.strobe import DEFAULT_MIN_RATE_DPS, strobe_runs
-from server.scene import PALETTE, TRUTH_COLOR, BodySpec, CameraPose, SceneSpec, parse_color
+from server.scene import (
+    PALETTE,
+    TRUTH_COLOR,
+    BodySpec,
+    CameraPose,
+    SceneSpec,
+    default_camera,
+    parse_color,
+)
 from server.viewer3d import EXPIRED, UnknownSceneError, ViewerHub
 
 logger = logging.getLogger(__name__)
@@ -142,7 +150,8 @@ class SceneCreate(BaseModel):
     t: float | None = None
     """Initial time, s (default: the log's start)."""
     camera: CameraPublic | None = None
-    """Initial camera of new clients (default: south of the boards, every board in view)."""
+    """Initial camera of new clients (default: south of the boards, every board in view;
+    ``ScenePublic.camera`` of the new scene says which)."""
 
 
 class BodyPublic(BaseModel):
@@ -231,8 +240,8 @@ def build_scene_spec(body: SceneCreate, data: ViewerData) -> SceneSpec:
             color or PALETTE[i % len(PALETTE)], log.t, rmat_rows(series),
         ))  # fmt: skip
     turntable = _is_bench_log(log) if body.turntable is None else body.turntable
-    spec = SceneSpec(log_id=body.log_id, bodies=bodies, turntable=turntable,
-                     camera=body.camera.pose() if body.camera else None)  # fmt: skip
+    camera = body.camera.pose() if body.camera else default_camera(len(bodies))
+    spec = SceneSpec(log_id=body.log_id, bodies=bodies, turntable=turntable, camera=camera)
     lo, hi = spec.t_range
     spec.time_s = lo if body.t is None else min(max(body.t, lo), hi)
     return spec

@@ -6,23 +6,12 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
 from canonical_logs import canonical_csv
 from fastapi.testclient import TestClient
+from server_helpers import SPIKE_AT, make_settings, upload
 
 from server.app import create_app
-from server.config import Settings
-
-SHARED_DATA = Path(__file__).resolve().parents[3] / "shared" / "data"
-SPIKE_AT = 12_345  # sample index of the one-sample gx spike in ``spin_csv``
-
-
-def make_settings(data_dir: Path, **overrides: Any) -> Settings:
-    base: dict[str, Any] = {
-        "data_dir": data_dir, "sample_logs_dir": None, "web_dist": None, "viewer": False,
-    }  # fmt: skip
-    return Settings(**{**base, **overrides})
 
 
 @pytest.fixture
@@ -63,12 +52,6 @@ def shared_run(shared_client: TestClient, shared_log: dict[str, Any]) -> dict[st
 def spin_csv() -> bytes:
     """Two minutes at 200 Hz (rest, then 78 RPM), with mag, truth and one gx spike."""
     return canonical_csv(24_000, spike_at=SPIKE_AT)
-
-
-def upload(
-    client: TestClient, data: bytes, filename: str = "spin.csv", **fields: str
-) -> httpx.Response:
-    return client.post("/api/logs", files={"file": (filename, data)}, data=fields)
 
 
 @pytest.fixture

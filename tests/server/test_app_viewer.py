@@ -9,9 +9,9 @@ from pathlib import Path
 
 import httpx
 import pytest
+from server_helpers import make_settings
 
 from server.app import create_app
-from tests.server.conftest import make_settings
 from tests.server.test_viewer3d import SUBPROTOCOL, open_view
 from tests.server.viewer_fakes import serve
 

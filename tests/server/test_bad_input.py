@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from canonical_logs import canonical_csv
-from conftest import SHARED_DATA, make_settings, upload
 from fastapi.testclient import TestClient
+from server_helpers import SHARED_DATA, make_settings, upload
 
 from server.app import create_app
 

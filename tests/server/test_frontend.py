@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from conftest import make_settings
 from fastapi.testclient import TestClient
+from server_helpers import make_settings
 
 from server.app import create_app
 

@@ -9,8 +9,8 @@ from typing import Any
 
 import pytest
 from canonical_logs import canonical_csv
-from conftest import SHARED_DATA, make_settings, upload
 from fastapi.testclient import TestClient
+from server_helpers import SHARED_DATA, make_settings, upload
 
 from estimator.errors import UnknownFormatError
 from estimator.importers import detect_format

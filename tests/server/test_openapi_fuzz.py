@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 import schemathesis
 from canonical_logs import canonical_csv
-from conftest import make_settings
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import not_a_server_error
+from server_helpers import make_settings
 
 from server.app import create_app
 

@@ -7,8 +7,8 @@ import io
 from typing import Any
 
 import pytest
-from conftest import upload
 from fastapi.testclient import TestClient
+from server_helpers import upload
 
 from estimator.presets import PRESETS
 from estimator.setup import OUT_NAMES
@@ -26,6 +26,37 @@ def test_every_preset_runs(
     assert body["preset"] == preset
     assert body["params"] == PRESETS[preset].to_dict()
     assert body["init"] == "sensors" and body["log_id"] == shared_log["id"]
+
+
+@pytest.mark.parametrize("peer", ["vqf", "vqf_offline", "fusion"])
+def test_peers_run_like_presets(
+    shared_client: TestClient, shared_log: dict[str, Any], peer: str
+) -> None:
+    r = shared_client.post("/api/runs", json={"log_id": shared_log["id"], "variant": peer})
+    assert r.status_code == 201, r.text
+    run = r.json()
+    assert run["kind"] == peer and run["preset"] == peer
+    assert {"r0", "r8", "tilt_err_deg", "heading_err_deg"} <= set(run["series"])
+    assert "wI_x" not in run["series"] and "boost" not in run["series"]
+    metrics = shared_client.get(f"/api/runs/{run['run_id']}/metrics").json()
+    assert metrics["tilt_rmse_deg"] is not None and metrics["tilt_rmse_deg"] < 5.0
+    series = shared_client.get(f"/api/runs/{run['run_id']}/series", params={"names": "r8"})
+    assert series.status_code == 200 and len(series.json()["series"]["r8"]) > 100
+    dcm_only = shared_client.get(f"/api/runs/{run['run_id']}/series", params={"names": "wI_x"})
+    assert dcm_only.status_code == 422 and "wI_x" in dcm_only.json()["detail"]
+    export = shared_client.get(f"/api/runs/{run['run_id']}/export.csv")
+    assert export.status_code == 200 and export.text.startswith("t,r0,")
+
+
+def test_peer_overrides_are_checked_against_the_peers_schema(
+    shared_client: TestClient, shared_log: dict[str, Any]
+) -> None:
+    ok = {"log_id": shared_log["id"], "variant": {"preset": "vqf", "overrides": {"tau_acc_s": 1.5}}}
+    r = shared_client.post("/api/runs", json=ok)
+    assert r.status_code == 201 and r.json()["params"]["tau_acc_s"] == 1.5
+    bad = {"log_id": shared_log["id"], "variant": {"preset": "vqf", "overrides": {"kp_rp": 1}}}
+    r = shared_client.post("/api/runs", json=bad)
+    assert r.status_code == 422 and r.json()["field"] == "kp_rp"
 
 
 def test_second_request_is_cached_with_the_same_id(
@@ -78,7 +109,7 @@ def test_unknown_preset_is_422(shared_client: TestClient, shared_log: dict[str, 
     r = shared_client.post("/api/runs", json={"log_id": shared_log["id"], "variant": "turbo"})
     assert r.status_code == 422
     assert r.json()["field"] == "variant"
-    assert "known presets" in r.json()["detail"]
+    assert "known:" in r.json()["detail"]
 
 
 def test_unknown_log_is_422_naming_log_id(shared_client: TestClient) -> None:

@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import SPIKE_AT
 from fastapi.testclient import TestClient
+from server_helpers import SPIKE_AT
 
 SPIKE_T = SPIKE_AT / 200.0
 

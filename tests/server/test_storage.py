@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import pytest
 from canonical_logs import canonical_csv
-from conftest import make_settings, upload
 from fastapi.testclient import TestClient
+from server_helpers import make_settings, upload
 
 from estimator.importers import read_log
 from server.app import create_app

@@ -6,8 +6,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import make_settings, upload
 from fastapi.testclient import TestClient
+from server_helpers import make_settings, upload
 
 import estimator
 from estimator.presets import PRESETS
@@ -37,8 +37,11 @@ def test_create_and_read(client: TestClient, spin_log: dict[str, Any]) -> None:
     assert body["state"]["t1"] == 20.5 and body["state"]["ui"] == {"theme": "dark", "rmax": True}
     assert body["version"] == body["current_version"] == estimator.__version__
     assert body["version_changed"] is False
-    assert body["params"][0] == PRESETS["baseline"].to_dict()
-    assert body["params"][1]["kp_rp"] == 0.2 and body["params"][1]["gain_boost"] is True
+    assert body["params"][0] == {
+        "kind": "dcm", "preset": "baseline", "params": PRESETS["baseline"].to_dict(),
+    }  # fmt: skip
+    second = body["params"][1]["params"]
+    assert second["kp_rp"] == 0.2 and second["gain_boost"] is True
 
 
 def test_slugs_are_unique(client: TestClient, spin_log: dict[str, Any]) -> None:

@@ -6,7 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import SAMPLE_LOGS
+
+SAMPLE_LOGS = Path(__file__).resolve().parents[2] / "sample_logs"
+
 
 pytestmark = pytest.mark.browser
 

@@ -8,9 +8,9 @@ import numpy as np
 from fastapi import APIRouter
 from fastapi.responses import StreamingResponse
 
-from estimator.presets import variant_params
-from server.api.deps import EngineDep, RunDep, StoreDep
-from server.engine import RunRequest
+from estimator.variants import resolve_variant
+from server.api.deps import EngineDep, RunDep, SettingsDep, StoreDep
+from server.engine import Engine, RunRequest
 from server.errors import RequestInputError
 from server.schemas import ErrorBody, RunCreate, RunPublic
 from server.storage import RunRecord
@@ -22,14 +22,18 @@ CSV_CHUNK_ROWS = 20_000
 FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
 
 
-def run_public(run: RunRecord, *, cached: bool) -> RunPublic:
-    fields = set(RunPublic.model_fields) - {"cached"}
-    return RunPublic(**{k: v for k, v in run.__dict__.items() if k in fields}, cached=cached)
+def run_public(run: RunRecord, engine: Engine, *, cached: bool) -> RunPublic:
+    fields = set(RunPublic.model_fields) - {"cached", "series"}
+    values = {k: v for k, v in run.__dict__.items() if k in fields}
+    return RunPublic(**values, series=engine.series_names(run), cached=cached)
 
 
 @router.post("", status_code=201, response_model=RunPublic, responses=ERRORS)
-def create_run(body: RunCreate, store: StoreDep, engine: EngineDep) -> RunPublic:
-    """Replay a log through a preset (plus overrides); ``cached`` tells whether it existed."""
+def create_run(
+    body: RunCreate, store: StoreDep, engine: EngineDep, settings: SettingsDep
+) -> RunPublic:
+    """Replay a log through a variant (DCM preset, peer or custom, plus overrides); ``cached``
+    tells whether the run existed already."""
     log = store.get_log(body.log_id)
     if log is None:
         raise RequestInputError(f"no log with id {body.log_id!r}", field="log_id")
@@ -37,14 +41,14 @@ def create_run(body: RunCreate, store: StoreDep, engine: EngineDep) -> RunPublic
         preset, overrides = body.variant, {}
     else:
         preset, overrides = body.variant.preset, body.variant.overrides
-    params = variant_params(preset, overrides)
-    run, cached = engine.create_run(RunRequest(log, preset, overrides, params, body.init))
-    return run_public(run, cached=cached)
+    spec = resolve_variant(preset, overrides, variants_file=settings.variants_file)
+    run, cached = engine.create_run(RunRequest(log, preset, overrides, spec, body.init))
+    return run_public(run, engine, cached=cached)
 
 
 @router.get("/{run_id}", response_model=RunPublic, responses=ERRORS)
-def read_run(run: RunDep) -> RunPublic:
-    return run_public(run, cached=True)
+def read_run(run: RunDep, engine: EngineDep) -> RunPublic:
+    return run_public(run, engine, cached=True)
 
 
 @router.get("/{run_id}/metrics", response_model=dict[str, float | None], responses=ERRORS)

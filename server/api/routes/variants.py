@@ -1,24 +1,30 @@
-"""The estimator's presets, parameter schema and series vocabulary, as it defines them."""
+"""Every variant the server can run (DCM presets, peers, saved custom variants), their
+parameter schemas and the series vocabulary, as the estimator defines them."""
 
 from fastapi import APIRouter
 
 import estimator
 from estimator.params import param_schema
-from estimator.presets import DESCRIPTIONS, PRESETS
+from estimator.peers import PEER_SERIES_DOCS
 from estimator.setup import SERIES_DOCS
+from estimator.variants import variant_catalog
+from server.api.deps import SettingsDep
 from server.schemas import PresetPublic, SeriesDoc, VariantsPublic
 
 router = APIRouter(prefix="/api/variants", tags=["variants"])
 
 
 @router.get("", response_model=VariantsPublic)
-def read_variants() -> VariantsPublic:
+def read_variants(settings: SettingsDep) -> VariantsPublic:
+    """Presets first, then the peers (``vqf``, ``vqf_offline``, ``fusion``), then custom variants
+    (``dizzy sweep --save-as``); ``param_schema`` at the top is the DCM's."""
+    docs = {**SERIES_DOCS, **PEER_SERIES_DOCS}
     return VariantsPublic(
         version=estimator.__version__,
         presets=[
-            PresetPublic(name=name, description=DESCRIPTIONS.get(name, ""), params=p.to_dict())
-            for name, p in PRESETS.items()
+            PresetPublic(**{k: v for k, v in entry.items() if k in PresetPublic.model_fields})
+            for entry in variant_catalog(settings.variants_file)
         ],
         param_schema=param_schema(),
-        series={name: SeriesDoc(unit=u, description=d) for name, (u, d) in SERIES_DOCS.items()},
+        series={name: SeriesDoc(unit=u, description=d) for name, (u, d) in docs.items()},
     )

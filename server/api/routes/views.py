@@ -9,7 +9,7 @@ from fastapi import APIRouter, HTTPException, Path
 
 import estimator
 from estimator.errors import ParamError
-from estimator.presets import variant_params
+from estimator.variants import resolve_variant
 from server.api.deps import SettingsDep, StoreDep
 from server.errors import RequestInputError
 from server.schemas import ErrorBody, PermalinkCreate, PermalinkCreated, PermalinkPublic
@@ -38,7 +38,10 @@ def create_view(body: PermalinkCreate, store: StoreDep, settings: SettingsDep) -
     params = []
     for i, variant in enumerate(state.variants):
         try:
-            params.append(variant_params(variant.preset, variant.overrides).to_dict())
+            spec = resolve_variant(
+                variant.preset, variant.overrides, variants_file=settings.variants_file
+            )
+            params.append(spec.to_dict())
         except ParamError as exc:
             raise ParamError(f"variants[{i}]: {exc}", field=exc.field) from None
     record = ViewRecord(
