@@ -60,3 +60,32 @@ def test_wal_mode(tmp_path: Path) -> None:
     store = LocalStore(tmp_path)
     assert store._db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     store.close()
+
+
+def test_a_database_of_an_earlier_version_gains_the_new_run_columns(tmp_path: Path) -> None:
+    import sqlite3
+
+    from server.storage import RunRecord
+
+    tmp_path.mkdir(exist_ok=True)
+    db = sqlite3.connect(tmp_path / "dizzy.sqlite3")
+    db.execute(
+        "CREATE TABLE runs (run_id TEXT PRIMARY KEY, log_id TEXT NOT NULL, preset TEXT NOT NULL,"
+        " overrides TEXT NOT NULL, params TEXT NOT NULL, version TEXT NOT NULL,"
+        " init TEXT NOT NULL, metrics TEXT NOT NULL, created_at TEXT NOT NULL)"
+    )
+    db.execute("INSERT INTO runs VALUES ('old', 'l', 'full', '{}', '{}', '0', 'sensors', '{}', 'x')")
+    db.commit()
+    db.close()
+    store = LocalStore(tmp_path)
+    try:
+        old = store.get_run("old")
+        assert old is not None and (old.kind, old.series) == ("dcm", [])
+        new = RunRecord(
+            run_id="new", log_id="l", preset="vqf", overrides={}, params={"tau_acc_s": 3.0},
+            version="1", init="sensors", metrics={}, created_at="y", kind="vqf", series=["r0"],
+        )  # fmt: skip
+        store.put_run(new)
+        assert store.get_run("new") == new
+    finally:
+        store.close()
