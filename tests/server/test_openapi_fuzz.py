@@ -18,7 +18,7 @@ from server.app import create_app
 
 # Building the app and reading its schema is cheap; storage opens in the fixture below.
 APP = create_app(make_settings(Path(tempfile.mkdtemp(prefix="dizzy-fuzz-")) / "data",
-                               max_upload_mb=2, parse_timeout_s=10))  # fmt: skip
+                               max_upload_mb=2, parse_timeout_s=10, viewer=True))  # fmt: skip
 KNOWN: dict[str, str] = {}
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 
