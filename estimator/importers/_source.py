@@ -8,7 +8,11 @@ import re
 from pathlib import Path
 from typing import IO
 
+import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.csv as pacsv
 
 from estimator.errors import LogFormatError
 
@@ -57,7 +61,39 @@ def read_string_table(
         found = _FIELDS.search(str(exc))
         if found:
             want, line, saw = (int(x) for x in found.groups())
-            raise LogFormatError(
-                f"expected {want} fields, found {saw}", line=skiprows + line
-            ) from None
+            # pandas counts the file's lines, the skipped ones included
+            raise LogFormatError(f"expected {want} fields, found {saw}", line=line) from None
         raise LogFormatError(f"malformed CSV: {exc}".replace("\n", " ")) from None
+
+
+def read_float_table(
+    body: bytes | memoryview, names: list[str], *, sep: str = ","
+) -> dict[str, np.ndarray] | None:
+    """The fast path of a numeric CSV: the rows after the header (``body``) as float64
+    columns named ``names`` (empty cells NaN), parsed by Arrow's multi-threaded reader.
+
+    ``None`` whenever the rows are not plainly well formed (a non-number, a literal NaN, a
+    short or long row, padded cells, duplicate or empty names ...), so that the caller's
+    string-table path can find the problem and name its line and column.
+    """
+    if len(set(names)) != len(names) or "" in names:
+        return None
+    try:
+        table = pacsv.read_csv(
+            pa.py_buffer(body),
+            read_options=pacsv.ReadOptions(column_names=names),
+            parse_options=pacsv.ParseOptions(delimiter=sep),
+            convert_options=pacsv.ConvertOptions(
+                column_types={n: pa.float64() for n in names}, null_values=[""],
+                strings_can_be_null=False, quoted_strings_can_be_null=False,
+            ),
+        )  # fmt: skip
+    except (pa.ArrowInvalid, pa.ArrowTypeError):
+        return None
+    columns = {}
+    for name in names:
+        col = table.column(name)
+        if pc.any(pc.is_nan(col)).as_py():  # a literal NaN cell: an error, not an empty cell
+            return None
+        columns[name] = col.to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
+    return columns

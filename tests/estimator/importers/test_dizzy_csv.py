@@ -73,3 +73,41 @@ def test_errors_name_line_and_column(text: str, line, column, fragment: str) -> 
 def test_binary_junk_names_the_line() -> None:
     with pytest.raises(LogFormatError, match="binary"):
         dizzy_csv.read(HEAD.encode() + b"0,0,0,0,\x00\xff,0,-1\n")
+
+
+def test_fast_and_careful_paths_read_the_same_log() -> None:
+    rng = np.random.default_rng(3)
+    n = 500
+    rows = ["# gyro_units: deg/s", "", "t, gx,gy,gz,ax,ay,az,mx,my,mz,temp"]
+    for i in range(n):
+        g, a = rng.normal(size=3), rng.normal(size=3)
+        mag = ",".join(f"{v:.6g}" for v in rng.normal(size=3)) if i % 7 == 0 else ",,"
+        rows.append(f"{i * 0.01:.2f},{','.join(f'{v:.9g}' for v in (*g, *a))},{mag},{i % 5}")
+    text = "\r\n".join(rows) + "\r\n"
+    fast = dizzy_csv._parse_fast(text.encode(), "x")
+    assert fast is not None  # this file takes the fast path
+    careful = dizzy_csv._parse_strings(text, "x")
+    for attr in ("t", "gyro", "accel", "mag"):
+        np.testing.assert_array_equal(getattr(fast, attr), getattr(careful, attr))
+    np.testing.assert_array_equal(fast.extra["temp"], careful.extra["temp"])
+    assert fast.meta == careful.meta and fast.warnings == careful.warnings
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "column", "fragment"),
+    [
+        ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,nan,1,1\n", 4, "mx", "NaN is not finite"),
+        ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,\"1\",1,x\n", 4, "mz", "not a number"),
+        ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,1,1\n", 4, None, "partly empty"),
+        ("0,0,0,0,0,0,-1,,,\n0.1,0,0,0,0,0,-1,,,,\n", 4, None, "fields"),
+    ],
+)
+def test_files_the_fast_path_refuses_get_the_careful_message(
+    body: str, line: int, column: str | None, fragment: str
+) -> None:
+    text = "# c\nt,gx,gy,gz,ax,ay,az,mx,my,mz\n" + body
+    assert dizzy_csv._parse_fast(text.encode(), "") is None or fragment == "partly empty"
+    with pytest.raises(LogFormatError) as info:
+        dizzy_csv.parse_text(text)
+    assert (info.value.line, info.value.column) == (line, column)
+    assert fragment in str(info.value)
