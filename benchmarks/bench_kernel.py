@@ -4,9 +4,13 @@
 
 Prints samples/s for each, and each DCM preset's ratio to VQF's batch update. The log is
 a 1-hour 200 Hz synthetic bench log (spins and rests, magnetometer at 200 Hz for the
-peers, 4 Hz of it for the DCM), the same arrays for every estimator. The DCM figure is the
-kernel proper (outputs preallocated and reused); "run_variant" adds preparing the inputs and
-a fresh output array. Not a test: nothing here asserts a time.
+peers, 4 Hz of it for the DCM), the same arrays for every estimator. Two DCM figures per
+preset: "kernel" is the compiled loop proper, writing into an output array allocated once
+and reused (what DESIGN.md's kernel target is about); "run_kernel" allocates a fresh (26, N)
+output per call, as every replay does: the first touch of its 150 MB of pages costs about
+as much as the loop itself. VQF's batch call allocates its own (smaller) outputs each call.
+"run_variant" adds preparing the inputs, the initial attitude and the truth errors.
+Not a test: nothing here asserts a time.
 """
 
 from __future__ import annotations
@@ -18,10 +22,11 @@ import time
 
 import numpy as np
 
+from estimator.dcm import dcm_kernel
 from estimator.log import ImuLog
 from estimator.presets import PRESETS
 from estimator.run import KernelInputs, run_kernel, run_variant
-from estimator.setup import initial_state
+from estimator.setup import OUT_NAMES, initial_state, setup
 
 
 def bench_log(n: int, rate_hz: float = 200.0, seed: int = 0) -> ImuLog:
@@ -61,11 +66,23 @@ def main() -> None:
         f"python {platform.python_version()}; {n} samples at 200 Hz"
     )
     rows: list[tuple[str, float]] = []
+    out = np.zeros((len(OUT_NAMES), n))  # allocated and touched once, reused by every call
     for name, params in PRESETS.items():
         run_variant(log, params)  # compile / load the cached kernel
         state0 = initial_state(np.eye(3), params, inputs.t)
+        coeffs = setup(params)
+
+        def kernel(s0=state0, c=coeffs) -> None:
+            s = s0.copy()
+            dcm_kernel(
+                inputs.t, inputs.gyro, inputs.accel, inputs.mag, inputs.mag_new, c.consts,
+                c.flags, s.R, s.omega_I, s.omega_P, s.gain, s.e_yaw, s.misc, s.hist_t,
+                s.hist_R, out,
+            )  # fmt: skip
+
+        rows.append((f"dcm {name} kernel", n / best_of(kernel, args.repeat)))
         seconds = best_of(lambda p=params, s=state0: run_kernel(inputs, p, s.copy()), args.repeat)
-        rows.append((f"dcm {name}", n / seconds))
+        rows.append((f"dcm {name} run_kernel (fresh outputs)", n / seconds))
     seconds = best_of(lambda: run_variant(log, PRESETS["full"]), args.repeat)
     rows.append(("dcm full, run_variant (incl. input prep + output alloc)", n / seconds))
 
