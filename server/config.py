@@ -34,8 +34,9 @@ class Settings(BaseSettings):
     estimator's default (``$DIZZY_VARIANTS_FILE``, else ~/.config/dizzy/variants.json)."""
     public_listing: bool = True
     """List logs their owners marked public in GET /api/logs (sample logs are always listed)."""
-    run_cache_mb: int = Field(256, ge=0)
-    """Byte budget of the in-memory LRU of run results (float32 copies, for plotting)."""
+    run_cache_mb: int = Field(192, ge=0)
+    """Byte budget of the in-memory LRU of run results (float32 copies, for plotting): 192 MB
+    holds the ~12 series each of 7 runs of a 1-hour 200 Hz log that the plots show."""
     log_cache_mb: int = Field(256, ge=0)
     """Byte budget of the in-memory LRU of parsed logs (float64, the kernel's input)."""
     response_cache_mb: int = Field(64, ge=0)
