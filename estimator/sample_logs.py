@@ -36,21 +36,35 @@ def write_sample_logs(
         imu_log = simulate(name, seed=seed)
         path = out / f"{name}.csv"
         dizzy_csv.write(imu_log, path, meta=imu_log.meta)
-        log.info("wrote %s: %d samples, %.1f s, %.1f MB", path, imu_log.n_samples,
-                 imu_log.duration_s, path.stat().st_size / 1e6)
+        log.info(
+            "wrote %s: %d samples, %.1f s, %.1f MB",
+            path,
+            imu_log.n_samples,
+            imu_log.duration_s,
+            path.stat().st_size / 1e6,
+        )
         written.append(path)
     return written
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point; returns the exit status."""
-    parser = argparse.ArgumentParser(prog="python -m estimator.sample_logs", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=Path("sample_logs"),
-                        help="output folder (default: sample_logs)")
+    parser = argparse.ArgumentParser(
+        prog="python -m estimator.sample_logs",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("sample_logs"), help="output folder (default: sample_logs)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
-    parser.add_argument("--only", nargs="+", choices=sorted(SCENARIOS), metavar="NAME",
-                        help=f"only these scenarios ({', '.join(SCENARIOS)})")
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        choices=sorted(SCENARIOS),
+        metavar="NAME",
+        help=f"only these scenarios ({', '.join(SCENARIOS)})",
+    )
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     write_sample_logs(args.out, seed=args.seed, names=args.only)

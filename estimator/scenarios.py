@@ -118,8 +118,9 @@ class Scenario:
             if getattr(self, name) is not None:
                 _at_least(name, getattr(self, name), 0.0, open_=True)
         if abs(self.mag_dip_deg) > 90.0:
-            raise ParamError(f"mag_dip_deg must be in [-90, 90], got {self.mag_dip_deg}",
-                             field="mag_dip_deg")
+            raise ParamError(
+                f"mag_dip_deg must be in [-90, 90], got {self.mag_dip_deg}", field="mag_dip_deg"
+            )
         if self.duration_s() <= 0.0:
             raise ParamError("the scenario's phases add up to no time at all", field="rest_after_s")
 
@@ -285,11 +286,15 @@ class Strobe(Scenario):
         return [
             _spin("rest", self.rest_before_s),
             _spin("start", self.ramp_s, self.slow_rpm),
-            _spin(f"{self.slow_revs:g} rev at {self.slow_rpm:g} RPM",
-                  _revs_time_s(self.slow_revs, self.slow_rpm)),
+            _spin(
+                f"{self.slow_revs:g} rev at {self.slow_rpm:g} RPM",
+                _revs_time_s(self.slow_revs, self.slow_rpm),
+            ),
             _spin("speed-up", self.ramp_s, self.rpm),
-            _spin(f"{self.fast_revs:g} rev at {self.rpm:g} RPM",
-                  _revs_time_s(self.fast_revs, self.rpm)),
+            _spin(
+                f"{self.fast_revs:g} rev at {self.rpm:g} RPM",
+                _revs_time_s(self.fast_revs, self.rpm),
+            ),
             _spin("stop", self.ramp_s, 0.0),
             _spin("rest", self.rest_after_s),
         ]
@@ -346,8 +351,9 @@ class TiltedTurntable(Scenario):
             _spin("pause", self.pause_s),
             _spin("spin-up", self.ramp_s, self.rpm),
             _spin(f"spin {self.rpm:g} RPM on its side", self.side_s),
-            _spin(f"turn {self.turn_deg:g}° about the vertical", self.turn_s,
-                  yaw_deg=self.turn_deg),
+            _spin(
+                f"turn {self.turn_deg:g}° about the vertical", self.turn_s, yaw_deg=self.turn_deg
+            ),
             _spin(f"spin {self.rpm:g} RPM on its side", self.after_turn_s),
             _spin("stop", self.ramp_s, 0.0),
             _spin("rest", self.rest_after_s),
@@ -424,8 +430,9 @@ def _check_field(name: str, value: object, kind: Any) -> None:
 
 def _at_least(name: str, value: float, lo: float, *, open_: bool = False) -> None:
     if value < lo or (open_ and value == lo):
-        raise ParamError(f"{name} must be {'>' if open_ else '>='} {lo:g}, got {value!r}",
-                         field=name)
+        raise ParamError(
+            f"{name} must be {'>' if open_ else '>='} {lo:g}, got {value!r}", field=name
+        )
 
 
 def _convert(name: str, value: Any, kind: Any) -> Any:
@@ -512,7 +519,10 @@ def simulate(name: str, *, seed: int = 0, overrides: dict[str, Any] | None = Non
     seed = _seed(params.pop("seed", seed))
     scenario = resolve_scenario(SCENARIOS[name], params)
     return sim.simulate_rig(
-        scenario.rig(), scenario.sensors(), duration_s=scenario.duration_s(), seed=seed,
+        scenario.rig(),
+        scenario.sensors(),
+        duration_s=scenario.duration_s(),
+        seed=seed,
         meta=_meta(scenario, seed, params),
     )
 

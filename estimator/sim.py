@@ -244,7 +244,9 @@ class SensorModel:
     accel_noise_g: float = 0.0
     accel_lsb_g: float | None = None
     mag_field_earth: tuple[float, float, float] | None = (
-        0.0, math.cos(math.radians(60.0)), math.sin(math.radians(60.0))
+        0.0,
+        math.cos(math.radians(60.0)),
+        math.sin(math.radians(60.0)),
     )
     mag_rate_hz: float = 4.0
     mag_latency_s: float = 0.0
@@ -330,7 +332,9 @@ def measure_gyro(w_body: FloatArray, sensors: SensorModel, rng: np.random.Genera
 
 
 def measure_accel(
-    R_earth_body: FloatArray, accel_earth_g: FloatArray, sensors: SensorModel,
+    R_earth_body: FloatArray,
+    accel_earth_g: FloatArray,
+    sensors: SensorModel,
     rng: np.random.Generator,
 ) -> FloatArray:
     """Specific force in body axes, g: ``f = Rᵀ (a − g_earth)`` plus noise and quantization.
@@ -378,7 +382,11 @@ def measure_mag(
 
 
 def simulate_rig(
-    rig: Rig, sensors: SensorModel, *, duration_s: float, seed: int = 0,
+    rig: Rig,
+    sensors: SensorModel,
+    *,
+    duration_s: float,
+    seed: int = 0,
     meta: dict[str, Any] | None = None,
 ) -> ImuLog:
     """Sample the rig and its sensors into a canonical log with truth.

@@ -178,9 +178,7 @@ def table_to_log(table: pa.Table) -> ImuLog:
     return read_log_file(lambda cols: table.select(cols), table.schema)
 
 
-def read_log_file(
-    read: Callable[[list[str]], pa.Table], schema: pa.Schema
-) -> ImuLog:
+def read_log_file(read: Callable[[list[str]], pa.Table], schema: pa.Schema) -> ImuLog:
     """Build the ``ImuLog`` one column group at a time (``read`` returns those columns), so
     only one group's Arrow buffers are alive next to the log's own (writeable) arrays."""
     info = json.loads((schema.metadata or {}).get(b"dizzy", b"{}"))

@@ -77,6 +77,9 @@ class ViewerHub:
             return
         server = viser.ViserServer(host=self._host, port=self._port, verbose=False)
         server.gui.configure_theme(show_logo=False, show_share_button=False)
+        # The dashboard embeds the view in a small iframe: viser's control panel starts
+        # minimized (a bar the user can open) so it does not cover the boards.
+        server.gui.main_panel.minimize()
         infra = server._websock_server  # the connection level: it sees each request's path
         infra.on_client_connect(self._on_connection)
         infra.on_client_disconnect(self._on_connection_closed)

@@ -188,8 +188,7 @@ def _parse_strings(text: str, name: str) -> ImuLog:
     missing = [c for c in REQUIRED if c not in names]
     if missing:
         raise LogFormatError(
-            f"missing required column(s) {', '.join(missing)}; header has: "
-            f"{', '.join(names[:20])}",
+            f"missing required column(s) {', '.join(missing)}; header has: {', '.join(names[:20])}",
             line=header_line,
         )
     return _build(_numeric(strings, header_line), names, meta, n_comment, name)

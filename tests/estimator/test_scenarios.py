@@ -37,8 +37,9 @@ def test_every_scenario_round_trips_through_the_csv(name: str, tmp_path: Path) -
     back = dizzy_csv.read(path)
     np.testing.assert_allclose(back.t, log.t, rtol=1e-9, atol=1e-9)
     for group in ("gyro", "accel", "mag", "truth"):
-        np.testing.assert_allclose(getattr(back, group), getattr(log, group), rtol=1e-8,
-                                   atol=1e-12, err_msg=group)
+        np.testing.assert_allclose(
+            getattr(back, group), getattr(log, group), rtol=1e-8, atol=1e-12, err_msg=group
+        )
     assert back.meta["source"] == f"dizzy simulate {name} seed=0"
     assert back.meta["scenario"] == name
     assert float(back.meta["rate_hz"]) == 40.0
@@ -88,7 +89,8 @@ def test_strobe_turns_slowly_then_ten_times_at_78_rpm_with_mag_latency() -> None
     # Ten whole turns in the fast phase: the nose points the same way at its two ends.
     rig = SCENARIOS["strobe"].rig()
     assert rig.spin_rpm.integral(np.array(32.0 + fast_s)) - rig.spin_rpm.integral(
-        np.array(32.0)) == pytest.approx(10.0 * 60.0)
+        np.array(32.0)
+    ) == pytest.approx(10.0 * 60.0)
     assert SCENARIOS["strobe"].mag_latency_s == 0.085
     rows = np.flatnonzero(~np.isnan(log.mag[:, 0]))
     seen = SCENARIOS["strobe"].rig().attitude(log.t[rows] - 0.085)
@@ -121,10 +123,18 @@ def test_spinning_dive_is_500_dps_with_a_5_percent_yaw_gain_error() -> None:
 
 
 def test_overrides_from_a_command_line_are_converted() -> None:
-    log = simulate("dizzy_spin", overrides={
-        "rpm": "45", "spin_s": "20", "rest_after_s": "5", "mag": "false",
-        "gyro_lsb_dps": "none", "rate_hz": 50, **QUIET,
-    })
+    log = simulate(
+        "dizzy_spin",
+        overrides={
+            "rpm": "45",
+            "spin_s": "20",
+            "rest_after_s": "5",
+            "mag": "false",
+            "gyro_lsb_dps": "none",
+            "rate_hz": 50,
+            **QUIET,
+        },
+    )
     assert log.mag is None
     assert log.rate_hz == pytest.approx(50.0)
     assert log.t[-1] == pytest.approx(10 + 1 + 20 + 1 + 5)

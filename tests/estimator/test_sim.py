@@ -42,7 +42,9 @@ def busy_rig(**kwargs: object) -> Rig:
 def steady_rig(rpm: float = 78.0, duration_s: float = 10.0, **kwargs: object) -> Rig:
     """Spinning at ``rpm`` from t = 0 (no ramp)."""
     return Rig.from_steps(
-        [Step("spin", duration_s)], start={"rpm": rpm}, **kwargs  # type: ignore[arg-type]
+        [Step("spin", duration_s)],
+        start={"rpm": rpm},
+        **kwargs,  # type: ignore[arg-type]
     )
 
 
@@ -65,8 +67,9 @@ def test_profile_integral_matches_numeric_integration() -> None:
 def test_truth_is_orthonormal() -> None:
     log = simulate_rig(busy_rig(), PERFECT, duration_s=duration(BUSY_STEPS))
     R = log.truth.reshape(-1, 3, 3)
-    np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-12
+    )
     np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
 
 
@@ -100,8 +103,9 @@ def test_off_centre_board_feels_the_centripetal_acceleration() -> None:
     expected_g = w * w * radius_m / G0_M_S2
     # The board sits on the platter's x axis, so the centre is along body −x.
     np.testing.assert_allclose(log.accel[:, 0], -expected_g, rtol=1e-5)  # 0.82 g
-    np.testing.assert_allclose(log.accel[:, 1:], np.tile([0.0, -1.0], (log.n_samples, 1)),
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        log.accel[:, 1:], np.tile([0.0, -1.0], (log.n_samples, 1)), atol=1e-9
+    )
     # In earth axes the kinematic part points from the board to the centre.
     R = log.truth.reshape(-1, 3, 3)
     a_earth = np.einsum("nij,nj->ni", R, log.accel) + np.array([0.0, 0.0, 1.0])
@@ -124,8 +128,9 @@ def test_spin_up_adds_the_tangential_acceleration() -> None:
 def test_misalignment_gives_cross_axis_rates_of_spin_times_tilt(azimuth_deg: float) -> None:
     tilt = math.radians(1.5)
     az = math.radians(azimuth_deg)
-    sensors = SensorModel(misalign_rotvec_rad=(tilt * math.cos(az), tilt * math.sin(az), 0.0),
-                          mag_field_earth=None)
+    sensors = SensorModel(
+        misalign_rotvec_rad=(tilt * math.cos(az), tilt * math.sin(az), 0.0), mag_field_earth=None
+    )
     log = simulate_rig(steady_rig(78.0), sensors, duration_s=10.0)
     w = 78.0 * RPM_TO_RAD_S
     np.testing.assert_allclose(np.hypot(log.gyro[:, 0], log.gyro[:, 1]), w * tilt, rtol=1e-3)
@@ -166,8 +171,9 @@ def test_mag_reading_reports_the_attitude_of_t_minus_latency() -> None:
     R = log.truth.reshape(-1, 3, 3)
     rows = np.flatnonzero(~np.isnan(log.mag[:, 0]))
     rows = rows[rows >= 4]
-    np.testing.assert_allclose(log.mag[rows], np.einsum("nij,i->nj", R[rows - 4], field),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        log.mag[rows], np.einsum("nij,i->nj", R[rows - 4], field), atol=1e-12
+    )
     spinning = rows[(log.t[rows] > 3.0) & (log.t[rows] < 7.0)]
     now = np.einsum("nij,i->nj", R[spinning], field)
     assert np.abs(log.mag[spinning] - now).max() > 0.1  # the latency is visible
@@ -194,8 +200,13 @@ def test_no_magnetometer() -> None:
 
 def test_noise_quantization_and_jitter() -> None:
     lsb = 0.001
-    sensors = SensorModel(gyro_noise_rad_s=0.01, gyro_lsb_rad_s=lsb, accel_noise_g=0.01,
-                          accel_lsb_g=0.004, jitter_s=0.003)
+    sensors = SensorModel(
+        gyro_noise_rad_s=0.01,
+        gyro_lsb_rad_s=lsb,
+        accel_noise_g=0.01,
+        accel_lsb_g=0.004,
+        jitter_s=0.003,
+    )
     log = simulate_rig(busy_rig(), sensors, duration_s=duration(BUSY_STEPS), seed=5)
     np.testing.assert_allclose(log.gyro / lsb, np.round(log.gyro / lsb), atol=1e-6)
     np.testing.assert_allclose(log.accel / 0.004, np.round(log.accel / 0.004), atol=1e-6)
@@ -204,10 +215,11 @@ def test_noise_quantization_and_jitter() -> None:
 
 
 def test_same_seed_same_log_other_seed_other_noise() -> None:
-    sensors = SensorModel(gyro_noise_rad_s=0.01, accel_noise_g=0.01, mag_noise=0.01,
-                          jitter_s=0.001)
+    sensors = SensorModel(gyro_noise_rad_s=0.01, accel_noise_g=0.01, mag_noise=0.01, jitter_s=0.001)
+
     def run(seed: int):
         return simulate_rig(busy_rig(), sensors, duration_s=duration(BUSY_STEPS), seed=seed)
+
     a, b, c = run(1), run(1), run(2)
     for name in ("t", "gyro", "accel", "mag", "truth"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))

@@ -21,4 +21,6 @@ def test_compiled_errors_match_the_readable_definitions() -> None:
     known = np.isfinite(truth_rows).all(axis=1)
     assert np.isnan(tilt[~known]).all() and np.isnan(heading[~known]).all()
     np.testing.assert_allclose(tilt[known], tilt_error_deg(est[known], truth[known]), atol=1e-9)
-    np.testing.assert_allclose(heading[known], heading_error_deg(est[known], truth[known]), atol=1e-9)
+    np.testing.assert_allclose(
+        heading[known], heading_error_deg(est[known], truth[known]), atol=1e-9
+    )

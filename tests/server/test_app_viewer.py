@@ -78,7 +78,9 @@ def test_strobe_of_real_runs_shows_the_latency_lag(
     assert lag[ids["full"]] < 3.0
 
 
-def test_unknown_runs_are_a_clear_error(http: httpx.Client, runs: tuple[str, dict[str, str]]) -> None:
+def test_unknown_runs_are_a_clear_error(
+    http: httpx.Client, runs: tuple[str, dict[str, str]]
+) -> None:
     log_id, _ = runs
     r = http.post("/api/scenes", json={"log_id": log_id, "run_ids": ["nosuchrun"]})
     assert r.status_code in (404, 422) and "nosuchrun" in r.json()["detail"]

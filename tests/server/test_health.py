@@ -19,7 +19,12 @@ def test_openapi_operation_ids_are_tag_name(client: TestClient) -> None:
         for path in client.get("/openapi.json").json()["paths"].values()
         for op in path.values()
     }
-    assert {"logs-create_log", "runs-create_run", "series-read_run_series", "views-read_view"} <= ops
+    assert {
+        "logs-create_log",
+        "runs-create_run",
+        "series-read_run_series",
+        "views-read_view",
+    } <= ops
 
 
 def test_docs_page_is_served(client: TestClient) -> None:

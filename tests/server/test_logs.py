@@ -129,14 +129,18 @@ def test_delete_needs_the_token(client: TestClient, spin_log: dict[str, Any]) ->
     r = client.delete(url, headers={"X-Delete-Token": "wrong"})
     assert r.status_code == 403
     assert r.json()["detail"] == "wrong or missing X-Delete-Token"
-    assert client.delete(url, headers={"X-Delete-Token": spin_log["delete_token"]}).status_code == 204
+    assert (
+        client.delete(url, headers={"X-Delete-Token": spin_log["delete_token"]}).status_code == 204
+    )
     assert client.get(url).status_code == 404
 
 
 def test_delete_removes_the_runs_and_the_file(
     client: TestClient, spin_log: dict[str, Any], spin_run: dict[str, Any], data_dir: Path
 ) -> None:
-    client.delete(f"/api/logs/{spin_log['id']}", headers={"X-Delete-Token": spin_log["delete_token"]})
+    client.delete(
+        f"/api/logs/{spin_log['id']}", headers={"X-Delete-Token": spin_log["delete_token"]}
+    )
     assert client.get(f"/api/runs/{spin_run['run_id']}").status_code == 404
     assert not list((data_dir / "logs").iterdir())
 

@@ -62,7 +62,10 @@ def test_peer_overrides_are_checked_against_the_peers_schema(
 def test_second_request_is_cached_with_the_same_id(
     shared_client: TestClient, shared_log: dict[str, Any]
 ) -> None:
-    req = {"log_id": shared_log["id"], "variant": {"preset": "boosted", "overrides": {"kp_rp": 0.2}}}
+    req = {
+        "log_id": shared_log["id"],
+        "variant": {"preset": "boosted", "overrides": {"kp_rp": 0.2}},
+    }
     first = shared_client.post("/api/runs", json=req).json()
     second = shared_client.post("/api/runs", json=req)
     assert second.status_code == 201
@@ -80,7 +83,9 @@ def test_same_params_by_another_route_is_the_same_run(
     assert a.json()["run_id"] == b.json()["run_id"]
 
 
-def test_init_is_part_of_the_identity(shared_client: TestClient, shared_log: dict[str, Any]) -> None:
+def test_init_is_part_of_the_identity(
+    shared_client: TestClient, shared_log: dict[str, Any]
+) -> None:
     a = shared_client.post("/api/runs", json={"log_id": shared_log["id"], "init": "identity"})
     b = shared_client.post("/api/runs", json={"log_id": shared_log["id"], "init": "sensors"})
     assert a.json()["run_id"] != b.json()["run_id"]
@@ -115,7 +120,12 @@ def test_unknown_preset_is_422(shared_client: TestClient, shared_log: dict[str, 
 def test_unknown_log_is_422_naming_log_id(shared_client: TestClient) -> None:
     r = shared_client.post("/api/runs", json={"log_id": "nope", "variant": "baseline"})
     assert r.status_code == 422
-    assert r.json() == {"detail": "no log with id 'nope'", "line": None, "column": None, "field": "log_id"}
+    assert r.json() == {
+        "detail": "no log with id 'nope'",
+        "line": None,
+        "column": None,
+        "field": "log_id",
+    }
 
 
 def test_body_typo_is_422_naming_it(shared_client: TestClient, shared_log: dict[str, Any]) -> None:

@@ -100,7 +100,9 @@ def test_run_series(shared_client: TestClient, shared_run: dict[str, Any]) -> No
     assert min(body["series"]["r8"]) > 0.99
 
 
-def test_run_series_unknown_name_is_422(shared_client: TestClient, shared_run: dict[str, Any]) -> None:
+def test_run_series_unknown_name_is_422(
+    shared_client: TestClient, shared_run: dict[str, Any]
+) -> None:
     r = shared_client.get(f"/api/runs/{shared_run['run_id']}/series", params={"names": "gx"})
     assert r.status_code == 422
     assert r.json()["detail"].startswith("unknown series 'gx'")

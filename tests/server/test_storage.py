@@ -74,7 +74,9 @@ def test_a_database_of_an_earlier_version_gains_the_new_run_columns(tmp_path: Pa
         " overrides TEXT NOT NULL, params TEXT NOT NULL, version TEXT NOT NULL,"
         " init TEXT NOT NULL, metrics TEXT NOT NULL, created_at TEXT NOT NULL)"
     )
-    db.execute("INSERT INTO runs VALUES ('old', 'l', 'full', '{}', '{}', '0', 'sensors', '{}', 'x')")
+    db.execute(
+        "INSERT INTO runs VALUES ('old', 'l', 'full', '{}', '{}', '0', 'sensors', '{}', 'x')"
+    )
     db.commit()
     db.close()
     store = LocalStore(tmp_path)

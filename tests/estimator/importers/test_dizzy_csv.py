@@ -97,7 +97,7 @@ def test_fast_and_careful_paths_read_the_same_log() -> None:
     ("body", "line", "column", "fragment"),
     [
         ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,nan,1,1\n", 4, "mx", "NaN is not finite"),
-        ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,\"1\",1,x\n", 4, "mz", "not a number"),
+        ('0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,"1",1,x\n', 4, "mz", "not a number"),
         ("0,0,0,0,0,0,-1,1,1,1\n0.1,0,0,0,0,0,-1,1,1\n", 4, None, "partly empty"),
         ("0,0,0,0,0,0,-1,,,\n0.1,0,0,0,0,0,-1,,,,\n", 4, None, "fields"),
     ],
