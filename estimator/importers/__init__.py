@@ -21,6 +21,7 @@ from estimator.importers import (
     dizzy_csv,
     generic_csv,
     matrixpilot_f2,
+    npz,
     openlog_csv,
     ulog,
 )
@@ -36,6 +37,7 @@ FORMATS: dict[str, ModuleType] = {
     "ulog": ulog,
     "broad": broad,
     "matrixpilot_f2": matrixpilot_f2,
+    "npz": npz,
 }
 """Format name -> importer module, in sniffing order (most specific first)."""
 
@@ -46,6 +48,7 @@ EXTENSIONS: dict[str, tuple[str, ...]] = {
     ".ulg": ("ulog",),
     ".hdf5": ("broad",),
     ".h5": ("broad",),
+    ".npz": ("npz",),
 }
 """Extension -> candidate formats tried first. A single binary candidate is used even when its
 sniff fails, so a broken ``.ulg``/``.hdf5`` gets that reader's precise error."""

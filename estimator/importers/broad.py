@@ -78,7 +78,7 @@ def _require_finite(arr: FloatArray, name: str) -> None:
         )
 
 
-def _hold_to_nan(mag: FloatArray) -> tuple[FloatArray, int]:
+def hold_to_nan(mag: FloatArray) -> tuple[FloatArray, int]:
     prev = np.vstack([np.full((1, 3), np.nan), mag[:-1]])
     held = np.all(mag == prev, axis=1)
     out = mag.copy()
@@ -118,7 +118,7 @@ def _parse(f: h5py.File, name: str) -> ImuLog:
     if "imu_mag" in f:
         raw = _dataset(f, "imu_mag", 3, n)
         raw[~np.isfinite(raw).all(axis=1)] = np.nan
-        held, n_held = _hold_to_nan(raw)
+        held, n_held = hold_to_nan(raw)
         mag = held @ C_UDB_IMU.T
         if n_held:
             warnings.append(f"magnetometer: {n_held} held samples marked as no new reading")

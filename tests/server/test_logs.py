@@ -12,8 +12,6 @@ from canonical_logs import canonical_csv
 from fastapi.testclient import TestClient
 from server_helpers import SHARED_DATA, make_settings, upload
 
-from estimator.errors import UnknownFormatError
-from estimator.importers import detect_format
 from server.app import create_app
 
 REAL_FILES = sorted(
@@ -57,10 +55,6 @@ def test_gzip_upload_is_the_same_log_as_the_plain_file(
 
 @pytest.mark.parametrize("path", REAL_FILES, ids=lambda p: p.name)
 def test_upload_every_real_file(client: TestClient, path: Path) -> None:
-    try:
-        detect_format(path.read_bytes()[:4096], path.name)
-    except UnknownFormatError as exc:
-        pytest.skip(f"no importer reads {path.name} yet: {exc}")
     r = upload(client, path.read_bytes(), path.name)
     assert r.status_code == 201, r.text
     body = r.json()

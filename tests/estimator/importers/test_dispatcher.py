@@ -23,6 +23,7 @@ def test_every_format_has_the_one_signature() -> None:
         "ulog",
         "broad",
         "matrixpilot_f2",
+        "npz",
     }
     for module in FORMATS.values():
         assert callable(module.sniff) and callable(module.read)
