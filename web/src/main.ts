@@ -3,7 +3,7 @@
  * `/s/{slug}`), the notice bar, and the read-only test hook `window.__dizzy`.
  */
 import "./style.css";
-import { Api } from "./api/client";
+import { Api, appBase } from "./api/client";
 import type { LogInfo } from "./api/types";
 import { busy, commit, decodeOptions, notices, notify, stateFromHash, variantsInfo, view } from "./state/app";
 import { emptyState, sanitize, PALETTE, type ViewState } from "./state/permalink";
@@ -11,7 +11,7 @@ import { mount as mountLibrary } from "./views/upload";
 import { mount as mountCompare, type CompareHook } from "./views/compare";
 import { h } from "./views/dom";
 
-const api = new Api("");
+const api = new Api(appBase(location.pathname));
 const app = document.getElementById("app")!;
 
 // ---- theme --------------------------------------------------------------------------
@@ -160,6 +160,9 @@ window.__dizzy = {
   fullRange: () => compareHook?.fullRange() ?? null,
   runs: () => compareHook?.runs() ?? [],
   setWindow: (t0: number, t1: number) => compareHook?.setWindow(t0, t1),
+  view3d: () => compareHook?.view3d() ?? null,
+  strobe: () => compareHook?.strobe() ?? null,
+  playing: () => compareHook?.playing() ?? false,
   notices: () => notices.get(),
 };
 

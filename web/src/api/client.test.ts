@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { Api, ApiError, errorFromBody, seriesQuery } from "./client";
+import { Api, ApiError, appBase, errorFromBody, seriesQuery } from "./client";
 
 function fakeFetch(status: number, body: unknown, seen: { url?: string; init?: RequestInit } = {}) {
   return async (url: string, init?: RequestInit) => {
@@ -70,5 +70,15 @@ describe("api wrapper", () => {
   it("builds series queries", () => {
     expect(seriesQuery({ names: ["r6", "r7"], t0: 1, t1: 2.5, maxPoints: 1200.4 })).toBe("names=r6%2Cr7&t0=1&t1=2.5&max_points=1200");
     expect(seriesQuery({ names: ["gx"], t0: NaN })).toBe("names=gx");
+  });
+});
+
+describe("appBase", () => {
+  it("is the root the page is served under, for / and /s/{slug}, with or without a proxy prefix", () => {
+    expect(appBase("/")).toBe("");
+    expect(appBase("/s/abc123")).toBe("");
+    expect(appBase("/dizzy/")).toBe("/dizzy");
+    expect(appBase("/dizzy/s/abc123")).toBe("/dizzy");
+    expect(appBase("/dizzy/index.html")).toBe("/dizzy");
   });
 });

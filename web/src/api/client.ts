@@ -3,8 +3,9 @@
  * `ApiError` carrying the server's `{detail, line, column, field}`.
  */
 import type {
-  ColumnMapping, ErrorBody, Health, LogCreated, LogInfo, RunCreate, RunInfo, RunMetrics,
-  SeriesResponse, VariantsInfo, ViewCreated, ViewRecord,
+  Camera, ColumnMapping, ErrorBody, Health, LogCreated, LogInfo, RunCreate, RunInfo, RunMetrics,
+  SceneClient, SceneCreate, SceneInfo, SceneTimeSet, SeriesResponse, StrobeResponse, VariantsInfo,
+  ViewCreated, ViewRecord,
 } from "./types";
 
 export class ApiError extends Error {
@@ -152,6 +153,23 @@ export class Api {
   createView(state: unknown): Promise<ViewCreated> { return this.request("POST", "/api/views", { state }); }
   getView(slug: string): Promise<ViewRecord> { return this.request("GET", `/api/views/${enc(slug)}`); }
 
+  createScene(body: SceneCreate): Promise<SceneInfo> { return this.request("POST", "/api/scenes", body); }
+  getScene(token: string): Promise<SceneInfo> { return this.request("GET", `/api/scenes/${enc(token)}`); }
+  deleteScene(token: string): Promise<void> { return this.request("DELETE", `/api/scenes/${enc(token)}`); }
+  setSceneTime(token: string, t: number): Promise<SceneTimeSet> { return this.request("PUT", `/api/scenes/${enc(token)}/time`, { t }); }
+  sceneCamera(token: string): Promise<Camera> { return this.request("GET", `/api/scenes/${enc(token)}/camera`); }
+  sceneClients(token: string): Promise<SceneClient[]> { return this.request("GET", `/api/scenes/${enc(token)}/clients`); }
+  /** The viser page of a scene (`SceneInfo.url` is relative to the app's root). */
+  sceneUrl(scene: SceneInfo): string { return `${this.base}/${scene.url}`; }
+  /** An API path on this server (for requests that must outlive the page: keepalive). */
+  url(path: string): string { return this.base + path; }
+  strobe(q: StrobeQuery, signal?: AbortSignal): Promise<StrobeResponse> {
+    const p = new URLSearchParams({ run_ids: q.runIds.join(","), refs: q.refsDeg.join(","), reference: q.reference });
+    if (q.t0 !== null && Number.isFinite(q.t0)) p.set("t0", String(q.t0));
+    if (q.t1 !== null && Number.isFinite(q.t1)) p.set("t1", String(q.t1));
+    return this.request("GET", `/api/strobe?${p.toString()}`, undefined, { signal });
+  }
+
   /**
    * Upload with transfer progress (XMLHttpRequest: fetch has no upload progress).
    * `onProgress(fraction)` runs during the transfer; `onSent()` once the bytes are out and
@@ -194,6 +212,23 @@ export interface UploadOptions {
   onProgress?: (fraction: number) => void;
   onSent?: () => void;
   signal?: AbortSignal;
+}
+
+export interface StrobeQuery {
+  runIds: string[];
+  t0: number | null;
+  t1: number | null;
+  refsDeg: number[];
+  /** "truth" | "mag" | "run:<id>" */
+  reference: string;
+}
+
+/**
+ * The app's root path without the trailing slash ("" at the server's root, "/dizzy" behind a
+ * proxy at /dizzy/): the page is served at the root and at `s/{slug}` below it.
+ */
+export function appBase(pathname: string): string {
+  return pathname.replace(/\/s\/[^/]*\/?$/, "/").replace(/\/[^/]*$/, "");
 }
 
 export interface SeriesQuery {

@@ -17,9 +17,17 @@ export interface Health {
 /** @schema PresetPublic */
 export interface Preset {
   name: string;
+  /** DCM preset or peer estimator; optional: servers before peers did not say (= "dcm"). */
+  kind?: VariantKind;
   description: string;
   params: Record<string, ParamValue>;
+  /** This entry's own parameter schema (peers differ); optional as `kind`. */
+  param_schema?: ParamSchema;
+  /** For a saved custom variant: the preset or peer it was derived from. */
+  base?: string | null;
 }
+
+export type VariantKind = "dcm" | "vqf" | "vqf_offline" | "fusion";
 
 /** One property of DcmParams' JSON schema (the docstring is `description`). */
 export interface ParamProperty {
@@ -112,6 +120,10 @@ export interface RunInfo {
   run_id: string;
   log_id: string;
   preset: string;
+  /** "dcm" or the peer; optional: servers before peers did not say. */
+  kind?: string;
+  /** The series this run serves at /series; optional as `kind` (then the DCM's). */
+  series?: string[];
   overrides: Overrides;
   params: Record<string, ParamValue>;
   version: string;
@@ -143,6 +155,95 @@ export interface ViewRecord {
   version_changed: boolean;
   /** The full parameter set of each variant when the view was shared. */
   params: Record<string, ParamValue>[];
+}
+
+/** A camera in the 3D viewer's world frame (ENU: x East, y North, z Up; m). */
+/** @schema CameraPublic */
+export interface Camera {
+  position: [number, number, number];
+  look_at: [number, number, number];
+  up_direction?: [number, number, number];
+}
+
+/** @schema SceneCreate */
+export interface SceneCreate {
+  log_id: string;
+  run_ids: string[];
+  truth?: boolean;
+  labels?: string[] | null;
+  colors?: string[] | null;
+  turntable?: boolean | null;
+  t?: number | null;
+  camera?: Camera | null;
+}
+
+/** @schema BodyPublic */
+export interface SceneBody {
+  key: string;
+  label: string;
+  color: string;
+  kind: string;
+}
+
+/** @schema ScenePublic */
+export interface SceneInfo {
+  token: string;
+  /** The iframe's src, relative to the app's root: "viser/<token>/". */
+  url: string;
+  log_id: string;
+  bodies: SceneBody[];
+  t_range: [number, number];
+  t: number;
+  clients: number;
+  camera: Camera | null;
+}
+
+/** @schema SceneTimeSet */
+export interface SceneTimeSet {
+  t: number;
+  /** Server time to pose every board (all clients of the view), ms. */
+  frame_ms: number | null;
+}
+
+/** @schema ClientView */
+export interface SceneClient {
+  client_id: number;
+  t: number | null;
+  wxyz: Record<string, number[] | null>;
+  camera: Camera | null;
+}
+
+export interface StrobeFlash {
+  t: number;
+  /** Where the LED shows: the reference heading at the flash, deg [0, 360). */
+  angle_deg: number;
+  /** The reference heading the estimate crossed, deg. */
+  target_deg: number;
+  lag_deg: number;
+}
+
+export interface StrobeRun {
+  label: string;
+  reference_label: string;
+  refs_deg: number[];
+  flashes: StrobeFlash[];
+  n_flashes: number;
+  mean_lag_deg: number | null;
+  mean_lag_ms: number | null;
+  spread_deg: number | null;
+  mean_rate_dps: number | null;
+  notes: string[];
+}
+
+/** GET /api/strobe (a plain dict on the server: estimator.strobe's to_dict plus labels). */
+export interface StrobeResponse {
+  log_id: string;
+  reference: string;
+  reference_label: string;
+  refs_deg: number[];
+  t0: number | null;
+  t1: number | null;
+  runs: Record<string, StrobeRun>;
 }
 
 /** The server's 4xx body. */

@@ -1,10 +1,13 @@
 import { describe, expect, it } from "vitest";
-import { CATALOG, PANEL_IDS, defaultPanelIds, missingRequirement, seriesNeeded, visiblePanels } from "./catalog";
+import { CATALOG, PANEL_IDS, PEER_SERIES, defaultPanelIds, missingRequirement, seriesNeeded, visiblePanels } from "./catalog";
 
 const RUN_SERIES = new Set([
   ...Array.from({ length: 9 }, (_, i) => `r${i}`),
   ..."xyz".split("").flatMap((a) => [`wI_${a}`, `wP_${a}`, `gain_${a}`, `erp_${a}`, `eyaw_${a}`]),
   "spin_dps", "boost", "tilt_err_deg", "heading_err_deg",
+  // the peers' own (estimator/peers.py PEER_SERIES_DOCS)
+  "bias_x", "bias_y", "bias_z", "bias_sigma_dps", "rest", "mag_dist", "mag_delta_deg",
+  "acc_error_deg", "mag_error_deg", "acc_ignored", "mag_ignored",
 ]);
 const LOG_SERIES = new Set(["gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz", ...Array.from({ length: 9 }, (_, i) => `r${i}`)]);
 
@@ -42,5 +45,11 @@ describe("plot catalogue", () => {
     expect(missingRequirement(tilt, noTruth)).toBe("this log has no ground truth");
     expect(missingRequirement(CATALOG.find((p) => p.id === "mag")!, noTruth)).toContain("magnetometer");
     expect(missingRequirement(CATALOG.find((p) => p.id === "rmat_z")!, noTruth)).toBeNull();
+  });
+
+  it("keeps the peers' own panels apart from the DCM's", () => {
+    for (const p of CATALOG.filter((c) => c.group === "peer")) expect(p.onlyWhenPresent, p.id).toBe(true);
+    expect(PEER_SERIES.has("bias_x") && PEER_SERIES.has("acc_error_deg")).toBe(true);
+    for (const dcm of ["r6", "wI_x", "spin_dps", "tilt_err_deg"]) expect(PEER_SERIES.has(dcm)).toBe(false);
   });
 });

@@ -17,7 +17,7 @@ export interface PanelSpec {
   series: string[];
   /** Short labels for the legend, same order as `series`. */
   labels?: string[];
-  group: "attitude" | "feedback" | "sensors" | "calibration" | "truth";
+  group: "attitude" | "feedback" | "sensors" | "calibration" | "truth" | "peer";
   /** Fixed y range (otherwise auto). */
   yRange?: [number, number];
   /** Values may be shown ×16384 (MatrixPilot's RMAX) with the RMAX toggle. */
@@ -30,6 +30,8 @@ export interface PanelSpec {
   absentReason: string;
   /** Visible by default. */
   visible: boolean;
+  /** Left out (not explained) when no variant in view computes its series: a peer's own. */
+  onlyWhenPresent?: boolean;
 }
 
 export const RMAX = 16384;
@@ -108,7 +110,25 @@ export const CATALOG: readonly PanelSpec[] = [
     series: xyz("erp_"), labels: ["erp x", "erp y", "erp z"], group: "feedback",
     requires: ["replayable"], absentReason: "this log has no raw gyro/accelerometer to replay", visible: false,
   },
+  {
+    id: "peer_bias", title: "Gyro bias estimate (VQF)", unit: "rad/s", source: "run",
+    series: xyz("bias_"), labels: ["bias x", "bias y", "bias z"], group: "peer",
+    requires: ["replayable"], absentReason: "this log has no raw gyro to replay", visible: true, onlyWhenPresent: true,
+  },
+  {
+    id: "peer_errors", title: "Sensor disagreement (VQF, Fusion)", unit: "°", source: "run",
+    series: ["acc_error_deg", "mag_error_deg", "mag_delta_deg"], labels: ["acc err", "mag err", "mag Δ"], group: "peer",
+    requires: ["replayable"], absentReason: "this log has no raw gyro to replay", visible: true, onlyWhenPresent: true,
+  },
+  {
+    id: "peer_flags", title: "Detections (VQF rest / mag disturbance, Fusion rejections)", unit: "", source: "run",
+    series: ["rest", "mag_dist", "acc_ignored", "mag_ignored"], labels: ["rest", "mag dist", "acc ignored", "mag ignored"], group: "peer",
+    yRange: [-0.1, 1.1], requires: ["replayable"], absentReason: "this log has no raw gyro to replay", visible: true, onlyWhenPresent: true,
+  },
 ];
+
+/** Series only peer estimators compute (a DCM run refuses them). */
+export const PEER_SERIES: ReadonlySet<string> = new Set(CATALOG.filter((p) => p.group === "peer").flatMap((p) => p.series));
 
 export const PANEL_IDS: readonly string[] = CATALOG.map((p) => p.id);
 

@@ -21,6 +21,8 @@ export function decodeOptions(): DecodeOptions {
   return {
     presets: info?.presets.map((p) => p.name),
     schema: info?.param_schema,
+    // Each entry's own schema (peers have theirs); servers before peers: the DCM's for all.
+    schemaFor: (preset) => info?.presets.find((p) => p.name === preset)?.param_schema ?? info?.param_schema,
     panelIds: PANEL_IDS,
   };
 }

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import type { ParamSchema } from "../api/types";
-import { decode, emptyState, encode, sanitize, toRecord, VIEW_VERSION, type ViewState } from "./permalink";
+import { decode, defaultUi, emptyState, encode, parseCamera, sanitize, toRecord, VIEW_VERSION, type ViewState } from "./permalink";
 
 const schema: ParamSchema = {
   properties: {
@@ -19,7 +19,11 @@ const sample: ViewState = {
   ],
   t0: 12.5, t1: 99.25, cursor: 40.125,
   panels: ["rmat_z", "gyro"],
-  ui: { rmax: true, xy: false },
+  ui: {
+    rmax: true, xy: false, view3d: true, speed: 0.25,
+    camera: { position: [1.5, -6, 3.25], look_at: [0, 0.5, 0], up_direction: [0, 0, 1] },
+    strobe: true, strobe_refs: "nesw", strobe_ref: "v:hot gains", strobe_win: [33, 39.5],
+  },
 };
 
 describe("permalink codec", () => {
@@ -87,6 +91,43 @@ describe("permalink codec", () => {
   });
 
   it("encodes the empty state compactly", () => {
-    expect(encode(emptyState())).toBe("v=1");
+    expect(encode(emptyState())).toBe(`v=${VIEW_VERSION}`);
+  });
+
+  it("carries the 3D camera, playback speed and strobe settings (v2)", () => {
+    const text = encode(sample);
+    for (const part of ["cam=1.5%2C-6%2C3.25%2C0%2C0.5%2C0%2C0%2C0%2C1", "sp=0.25", "st=1", "st.refs=nesw", "st.ref=v%3Ahot+gains", "st.win=33%2C39.5"]) {
+      expect(text).toContain(part);
+    }
+    expect(encode(emptyState())).not.toMatch(/cam=|sp=|st/);
+    const rec = JSON.parse(JSON.stringify(toRecord(sample))) as { ui: Record<string, unknown> };
+    expect(rec.ui.camera).toEqual({ position: [1.5, -6, 3.25], look_at: [0, 0.5, 0], up_direction: [0, 0, 1] });
+    expect(JSON.stringify(rec).length).toBeLessThan(16 * 1024); // the server caps ui at 16 kB
+  });
+
+  it("reads v1 links with the v2 defaults, and drops bad v2 values with notices", () => {
+    const v1 = decode("v=1&log=x&a0=full&rmax=1", opts);
+    expect(v1.notices).toEqual([]);
+    expect(v1.state.ui).toEqual({ ...defaultUi(), rmax: true });
+    const bad = decode("v=2&log=x&cam=1,2,3&sp=-2&st=yes&st.refs=ne&st.ref=sun&st.win=5,1&3d=0", opts);
+    expect(bad.state.ui).toEqual({ ...defaultUi(), view3d: false });
+    const text = bad.notices.join("\n");
+    for (const word of ["camera", "speed", "strobe", "strobe_refs", "strobe_ref", "strobe_win"]) expect(text).toContain(word);
+  });
+
+  it("refuses degenerate cameras", () => {
+    expect(parseCamera("1,1,1,1,1,1,0,0,1")).toBeNull(); // looks at itself
+    expect(parseCamera("0,-5,2,0,0,0,0,0,0")).toBeNull(); // no up
+    expect(parseCamera({ position: [0, -5, 2], look_at: [0, 0, 0] })).toEqual({ position: [0, -5, 2], look_at: [0, 0, 0], up_direction: [0, 0, 1] });
+    expect(parseCamera({ position: [0, "x", 2], look_at: [0, 0, 0] })).toBeNull();
+  });
+
+  it("checks a peer's overrides against its own schema", () => {
+    const vqfSchema: ParamSchema = { properties: { tau_acc_s: { type: "number", default: 3 } } };
+    const o = { ...opts, presets: [...opts.presets, "vqf"], schemaFor: (p: string) => (p === "vqf" ? vqfSchema : schema) };
+    const { state, notices } = decode("a0=vqf&a0.tau_acc_s=2&a0.kp_rp=1&a1=full&a1.kp_rp=0.3", o);
+    expect(state.variants[0].overrides).toEqual({ tau_acc_s: 2 });
+    expect(state.variants[1].overrides).toEqual({ kp_rp: 0.3 });
+    expect(notices.join()).toContain("kp_rp");
   });
 });

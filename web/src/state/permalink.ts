@@ -3,16 +3,21 @@
  * server's `/api/views` records. Decoding never throws: unknown keys and bad values are
  * dropped and reported as `notices` (shown to the user).
  *
- * Hash format (v=1):
- *   v=1&log=<id>&t0=<s>&t1=<s>&c=<s>&p=<panel,panel>&rmax=1&xy=0
+ * Hash format (v=2):
+ *   v=2&log=<id>&t0=<s>&t1=<s>&c=<s>&p=<panel,panel>&rmax=1&xy=0
  *   &a0=<preset>&a0.name=<label>&a0.color=<#rrggbb>&a0.<param>=<value>&a1=...
+ *   &3d=0&cam=<px,py,pz,lx,ly,lz,ux,uy,uz>&sp=<speed>
+ *   &st=1&st.refs=nesw&st.ref=<auto|truth|mag|v:<variant name>>&st.win=<t0,t1>
  * `aN.<param>` is an override of the preset's parameter (numbers, true/false, enum strings).
  * Fields, and the version that added them:
  *   v, log, t0, t1, c, p, aN, aN.name, aN.color, aN.<param>, rmax, xy  — added in v1
+ *   3d, cam, sp, st, st.refs, st.ref, st.win                            — added in v2
+ * In the server record the v2 fields live in `ui` (view3d, camera, speed, strobe,
+ * strobe_refs, strobe_ref, strobe_win).
  */
 import type { Overrides, ParamSchema, ParamValue } from "../api/types";
 
-export const VIEW_VERSION = 1;
+export const VIEW_VERSION = 2;
 
 export interface VariantState {
   /** What the user calls it (unique in a view). */
@@ -25,11 +30,36 @@ export interface VariantState {
   color: string;
 }
 
+/** A 3D camera in the viewer's world frame (ENU, m), as the server's scenes take it. */
+export interface CameraState {
+  position: [number, number, number];
+  look_at: [number, number, number];
+  up_direction: [number, number, number];
+}
+
+/** Which headings fire a strobe flash: north only, or the four cardinal points. */
+export type StrobeRefs = "n" | "nesw";
+
 export interface UiState {
   /** Show rmat ×16384 (MatrixPilot's RMAX) as in the note's figures. */
   rmax: boolean;
   /** Show the XY roll-pitch trajectory plot. */
   xy: boolean;
+  /** Show the 3D view (added in v2). */
+  view3d: boolean;
+  /** The 3D camera (null: the viewer's default framing) (added in v2). */
+  camera: CameraState | null;
+  /** Playback speed, × real time (added in v2). */
+  speed: number;
+  /** Show the strobe panel (added in v2). */
+  strobe: boolean;
+  /** Strobe reference headings (added in v2). */
+  strobe_refs: StrobeRefs;
+  /** What the flashes are measured with: "auto" (truth if the log has it, else the
+   *  magnetometer), "truth", "mag", or "v:<variant name>" (added in v2). */
+  strobe_ref: string;
+  /** Strobe window, s (null: follow the zoom window) (added in v2). */
+  strobe_win: [number, number] | null;
 }
 
 export interface ViewState {
@@ -50,6 +80,8 @@ export interface DecodeOptions {
   presets?: readonly string[];
   /** DcmParams' JSON schema; overrides of unknown parameters or of the wrong type are dropped. */
   schema?: ParamSchema;
+  /** A preset's own parameter schema (peers have theirs); falls back to `schema`. */
+  schemaFor?: (preset: string) => ParamSchema | undefined;
   /** Known panel ids; others are dropped. */
   panelIds?: readonly string[];
 }
@@ -62,7 +94,14 @@ export interface Decoded {
 export const PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22"];
 
 export function emptyState(): ViewState {
-  return { log_id: null, variants: [], t0: null, t1: null, cursor: null, panels: null, ui: { rmax: false, xy: true } };
+  return { log_id: null, variants: [], t0: null, t1: null, cursor: null, panels: null, ui: defaultUi() };
+}
+
+export function defaultUi(): UiState {
+  return {
+    rmax: false, xy: true, view3d: true, camera: null, speed: 1,
+    strobe: false, strobe_refs: "n", strobe_ref: "auto", strobe_win: null,
+  };
 }
 
 const COLOR_RE = /^#[0-9a-fA-F]{6}$/;
@@ -159,22 +198,88 @@ export function sanitize(raw: unknown, opts: DecodeOptions = {}): Decoded {
     } else notices.push("ignored a malformed panel list");
   }
 
-  if (r.ui && typeof r.ui === "object") {
-    const ui = r.ui as Record<string, unknown>;
-    for (const [k, val] of Object.entries(ui)) {
-      if (k === "rmax" || k === "xy") {
-        const b = val === true || val === "1" || val === 1 || val === "true" ? true : val === false || val === "0" || val === 0 || val === "false" ? false : null;
-        if (b === null) notices.push(`ignored ${k}="${String(val)}"`);
-        else state.ui[k] = b;
-      } else notices.push(`ignored unknown display option "${k}"`);
-    }
-  }
+  if (r.ui && typeof r.ui === "object") sanitizeUi(r.ui as Record<string, unknown>, state.ui, notices);
 
   if (r.variants !== undefined) {
     if (!Array.isArray(r.variants)) notices.push("ignored a malformed variant list");
     else sanitizeVariants(r.variants, opts, state, notices);
   }
   return { state, notices };
+}
+
+function bool(val: unknown): boolean | null {
+  if (val === true || val === "1" || val === 1 || val === "true") return true;
+  if (val === false || val === "0" || val === 0 || val === "false") return false;
+  return null;
+}
+
+function vec3(val: unknown): [number, number, number] | null {
+  if (!Array.isArray(val) || val.length !== 3) return null;
+  const xs = val.map(num);
+  return xs.every((x) => x !== null) ? (xs as [number, number, number]) : null;
+}
+
+/** A camera from `{position, look_at, up_direction}` or the hash's nine numbers. */
+export function parseCamera(val: unknown): CameraState | null {
+  if (typeof val === "string") {
+    const xs = val.split(",").map(num);
+    if (xs.length !== 9 || xs.some((x) => x === null)) return null;
+    const n = xs as number[];
+    return checkCamera({ position: [n[0], n[1], n[2]], look_at: [n[3], n[4], n[5]], up_direction: [n[6], n[7], n[8]] });
+  }
+  if (!val || typeof val !== "object") return null;
+  const c = val as Record<string, unknown>;
+  const position = vec3(c.position);
+  const look_at = vec3(c.look_at);
+  const up_direction = c.up_direction === undefined ? [0, 0, 1] as [number, number, number] : vec3(c.up_direction);
+  if (!position || !look_at || !up_direction) return null;
+  return checkCamera({ position, look_at, up_direction });
+}
+
+function checkCamera(c: CameraState): CameraState | null {
+  const same = c.position.every((x, i) => x === c.look_at[i]);
+  const noUp = c.up_direction.every((x) => x === 0);
+  const huge = [...c.position, ...c.look_at].some((x) => Math.abs(x) > 1e5);
+  return same || noUp || huge ? null : c;
+}
+
+function sanitizeUi(ui: Record<string, unknown>, out: UiState, notices: string[]): void {
+  for (const [k, val] of Object.entries(ui)) {
+    const bad = () => notices.push(`ignored ${k}="${typeof val === "object" ? JSON.stringify(val) : String(val)}"`);
+    switch (k) {
+      case "rmax": case "xy": case "view3d": case "strobe": {
+        const b = bool(val);
+        if (b === null) bad(); else out[k] = b;
+        break;
+      }
+      case "camera": {
+        if (val === null) break;
+        const c = parseCamera(val);
+        if (c) out.camera = c; else bad();
+        break;
+      }
+      case "speed": {
+        const x = num(val);
+        if (x === null || x <= 0 || x > 100) bad(); else out.speed = x;
+        break;
+      }
+      case "strobe_refs":
+        if (val === "n" || val === "nesw") out.strobe_refs = val; else bad();
+        break;
+      case "strobe_ref":
+        if (typeof val === "string" && /^(auto|truth|mag|v:.{1,60})$/.test(val)) out.strobe_ref = val; else bad();
+        break;
+      case "strobe_win": {
+        if (val === null) break;
+        const xs = typeof val === "string" ? val.split(",").map(num) : Array.isArray(val) ? val.map(num) : [];
+        if (xs.length === 2 && xs[0] !== null && xs[1] !== null && xs[1] > xs[0]) out.strobe_win = [xs[0], xs[1]];
+        else bad();
+        break;
+      }
+      default:
+        notices.push(`ignored unknown display option "${k}"`);
+    }
+  }
 }
 
 function sanitizeVariants(list: unknown[], opts: DecodeOptions, state: ViewState, notices: string[]): void {
@@ -206,7 +311,7 @@ function sanitizeVariants(list: unknown[], opts: DecodeOptions, state: ViewState
     const overrides: Overrides = {};
     if (it.overrides && typeof it.overrides === "object" && !Array.isArray(it.overrides)) {
       for (const [k, val] of Object.entries(it.overrides as Record<string, unknown>)) {
-        const c = checkOverride(k, val, opts.schema);
+        const c = checkOverride(k, val, opts.schemaFor?.(preset) ?? opts.schema);
         if (c.ok) overrides[k] = c.value;
         else notices.push(`variant "${name}": ignored ${k}=${String(val)} (${c.why})`);
       }
@@ -225,7 +330,7 @@ export function toRecord(state: ViewState): Record<string, unknown> {
     t1: state.t1,
     cursor: state.cursor,
     panels: state.panels ?? [],
-    ui: { ...state.ui },
+    ui: { ...state.ui, camera: state.ui.camera ? { ...state.ui.camera } : null, strobe_win: state.ui.strobe_win ? [...state.ui.strobe_win] : null },
   };
 }
 
@@ -240,6 +345,14 @@ export function encode(state: ViewState): string {
   if (state.panels !== null) p.set("p", state.panels.join(","));
   if (state.ui.rmax) p.set("rmax", "1");
   if (!state.ui.xy) p.set("xy", "0");
+  const ui = state.ui;
+  if (!ui.view3d) p.set("3d", "0");
+  if (ui.camera) p.set("cam", [...ui.camera.position, ...ui.camera.look_at, ...ui.camera.up_direction].map((x) => String(Number(x.toPrecision(6)))).join(","));
+  if (ui.speed !== 1) p.set("sp", fmtNum(ui.speed));
+  if (ui.strobe) p.set("st", "1");
+  if (ui.strobe_refs !== "n") p.set("st.refs", ui.strobe_refs);
+  if (ui.strobe_ref !== "auto") p.set("st.ref", ui.strobe_ref);
+  if (ui.strobe_win) p.set("st.win", ui.strobe_win.map(fmtNum).join(","));
   state.variants.forEach((x, i) => {
     p.set(`a${i}`, x.preset);
     if (x.name !== x.preset) p.set(`a${i}.name`, x.name);
@@ -283,6 +396,13 @@ export function decode(text: string, opts: DecodeOptions = {}): Decoded {
       case "c": raw.cursor = value; break;
       case "p": raw.panels = value ? value.split(",") : []; break;
       case "rmax": case "xy": ui[key] = value; break;
+      case "3d": ui.view3d = value; break;
+      case "cam": ui.camera = value; break;
+      case "sp": ui.speed = value; break;
+      case "st": ui.strobe = value; break;
+      case "st.refs": ui.strobe_refs = value; break;
+      case "st.ref": ui.strobe_ref = value; break;
+      case "st.win": ui.strobe_win = value; break;
       default: notices.push(`ignored unknown link setting "${key}"`);
     }
   }

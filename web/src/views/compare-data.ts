@@ -95,7 +95,8 @@ export class CompareData {
   }
 
   /** Fetch series for [t0, t1] (already including any margin) for the log and the given runs. */
-  async fetch(t0: number, t1: number, maxPoints: number, logNames: string[], runIds: string[], runNames: string[]): Promise<WindowData | null> {
+  async fetch(t0: number, t1: number, maxPoints: number, logNames: string[], runIds: string[], runNames: string[] | ((runId: string) => string[])): Promise<WindowData | null> {
+    const namesOf = typeof runNames === "function" ? runNames : () => runNames;
     this.abort?.abort();
     const ctrl = new AbortController();
     this.abort = ctrl;
@@ -104,7 +105,7 @@ export class CompareData {
     try {
       const [log, ...runResps] = await Promise.all([
         logNames.length ? this.api.logSeries(this.log.id, { ...q, names: logNames }, ctrl.signal) : Promise.resolve(null),
-        ...runIds.map((id) => this.api.runSeries(id, { ...q, names: runNames }, ctrl.signal)),
+        ...runIds.map((id) => this.api.runSeries(id, { ...q, names: namesOf(id) }, ctrl.signal)),
       ]);
       if (ctrl.signal.aborted) return null;
       const runs = new Map<string, SeriesResponse>();

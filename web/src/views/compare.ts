@@ -1,20 +1,24 @@
 /**
  * The comparison view for one log: variant panel, stacked synchronized plots from the
- * catalogue, the XY roll-pitch trajectory, a metrics table, and the toolbar (zoom/pan,
- * play/step, RMAX, panels, PNG/CSV export, Share).
+ * catalogue, the XY roll-pitch trajectory, a metrics table, the 3D view and the strobe
+ * panel, and the toolbar (zoom/pan, play/step at a chosen speed, RMAX, panels, PNG/CSV
+ * export, Share). One cursor drives the plots, the XY marker and the 3D boards.
  */
 import uPlot from "uplot";
 import { ApiError, type Api } from "../api/client";
 import type { LogInfo, SeriesResponse, VariantsInfo } from "../api/types";
 import { commit, notify, view, withBusy } from "../state/app";
 import { toRecord, type VariantState, type ViewState } from "../state/permalink";
-import { CATALOG, RMAX, missingRequirement, seriesNeeded, visiblePanels, type PanelSpec } from "../plots/catalog";
+import { CATALOG, PEER_SERIES, RMAX, missingRequirement, seriesNeeded, visiblePanels, type PanelSpec } from "../plots/catalog";
 import { createPanel, dashFor, type PanelData, type PanelHandle, type PanelInfo, type PanelLine } from "../plots/uplot-panel";
 import { createXyPlot, type XyHandle } from "../plots/xy-plot";
 import { compositePng, downloadCanvas } from "../plots/export-png";
 import { CompareData, covers, fetchWindow, variantKey, type FetchRecord } from "./compare-data";
 import { createVariantPanel, type VariantStatus } from "./params-panel";
 import { fmtDuration, fmtNum, h } from "./dom";
+import { createViewer3d, type Viewer3dInfo } from "./viewer3d";
+import { createStrobePanel, type StrobeInfo } from "./strobe";
+import { PlayClock, SPEEDS, snapSpeed, speedLabel } from "../state/playback";
 
 export interface CompareContext {
   api: Api;
@@ -31,6 +35,9 @@ export interface CompareHook {
   fullRange: () => [number, number] | null;
   runs: () => { name: string; run_id: string | null; status: string }[];
   setWindow: (t0: number, t1: number) => void;
+  view3d: () => Viewer3dInfo;
+  strobe: () => StrobeInfo;
+  playing: () => boolean;
 }
 
 const SYNC_KEY = "dizzy-compare";
@@ -63,6 +70,19 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   const rmaxBox = h("input", { type: "checkbox", testid: "rmax-toggle", onchange: (e) => setUi({ rmax: (e.target as HTMLInputElement).checked }) });
   const xyBox = h("input", { type: "checkbox", testid: "xy-toggle", onchange: (e) => setUi({ xy: (e.target as HTMLInputElement).checked }) });
   const playBtn = h("button", { class: "ghost", testid: "play", title: "play/pause the cursor (space)", onclick: () => togglePlay() }, "▶");
+  const speedSel = h("select", {
+    testid: "play-speed", title: "playback speed (×1 = real time)", "aria-label": "playback speed",
+    onchange: (e) => setUi({ speed: Number((e.target as HTMLSelectElement).value) }),
+  }, ...SPEEDS.map((x) => h("option", { value: String(x) }, speedLabel(x))));
+  const view3dBox = h("input", { type: "checkbox", testid: "view3d-toggle", onchange: (e) => setUi({ view3d: (e.target as HTMLInputElement).checked }) });
+  const strobeBox = h("input", { type: "checkbox", testid: "strobe-toggle", onchange: (e) => setUi({ strobe: (e.target as HTMLInputElement).checked }) });
+  const viewer = createViewer3d({
+    api,
+    camera: () => view.get().ui.camera,
+    onCamera: (camera) => commit({ ...view.get(), ui: { ...view.get().ui, camera } }),
+  });
+  const strobe = createStrobePanel({ api, settings: () => view.get().ui, change: (patch) => setUi(patch) });
+  const viewsRow = h("div", { class: "views-row", testid: "views-row" }, viewer.el, strobe.el);
 
   const variantPanel = createVariantPanel({
     info: ctx.info,
@@ -80,10 +100,12 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     h("button", { class: "ghost", title: "pan left (←)", onclick: () => pan(-0.25) }, "◀"),
     h("button", { class: "ghost", title: "pan right (→)", onclick: () => pan(0.25) }, "▶▶"),
     h("button", { class: "ghost", title: "whole log (Home / double-click)", testid: "reset-zoom", onclick: () => resetZoom() }, "⤢"),
-    playBtn,
+    playBtn, speedSel,
     h("button", { class: "ghost", title: "step the cursor (. and ,)", testid: "step", onclick: () => step(1) }, "▶|"),
     h("label", { class: "small", title: "show rmat ×16384 (MatrixPilot's RMAX)" }, rmaxBox, " ×RMAX"),
     h("label", { class: "small" }, xyBox, " XY"),
+    h("label", { class: "small", title: "3D view of the boards" }, view3dBox, " 3D"),
+    h("label", { class: "small", title: "strobe: virtual long exposure of the heading" }, strobeBox, " Strobe"),
     h("button", { class: "ghost", testid: "export-png", onclick: () => exportPng() }, "PNG"),
     busyEl,
     h("button", { class: "primary", testid: "share", onclick: () => void share() }, "Share"),
@@ -93,7 +115,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     toolbar,
     h("div", { class: "compare-main" },
       h("aside", { class: "side" }, variantPanel.el, metricsEl, xyHost, panelChooser),
-      plotsEl),
+      h("div", { class: "compare-right" }, viewsRow, plotsEl)),
   );
   root.replaceChildren(page);
 
@@ -126,6 +148,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   const onPanelCursor = (t: number | null) => {
     xy?.setCursor(t);
     if (t === null) return;
+    viewer.setTime(t); // at once: the boards follow the hover, coalesced per frame
     window.clearTimeout(cursorTimer);
     cursorTimer = window.setTimeout(() => {
       // The panels already show a hovered cursor: remember it so onState does not move them.
@@ -144,23 +167,30 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     if (next < w[0]) next = w[0];
     commit({ ...view.get(), cursor: next });
   };
+  // Play: the cursor advances in log time at ui.speed × real time (wall-clock based), and
+  // drives the plots, the XY marker and the 3D view through the one cursor state.
+  const clock = new PlayClock();
   const togglePlay = () => {
     playing = !playing;
     playBtn.textContent = playing ? "❙❙" : "▶";
     if (!playing) return;
-    let last = performance.now();
+    const w0 = visibleWindow();
+    if (!w0) { playing = false; playBtn.textContent = "▶"; return; }
+    let start = view.get().cursor ?? w0[0];
+    if (full && start >= full[1]) start = w0[0];
+    clock.setSpeed(snapSpeed(view.get().ui.speed), performance.now());
+    clock.start(start, performance.now());
     const tick = (now: number) => {
       if (!playing || disposed) return;
       const w = visibleWindow();
       if (w) {
-        const speed = (w[1] - w[0]) / 10; // the window crosses in 10 s
-        const c = view.get().cursor ?? w[0];
-        let next = c + speed * (now - last) / 1000;
-        if (next > w[1]) { pan(1); next = Math.min(w[1], full ? full[1] : w[1]); }
-        if (full && next >= full[1]) { togglePlay(); return; }
+        if (clock.rate !== view.get().ui.speed) clock.setSpeed(snapSpeed(view.get().ui.speed), now);
+        let next = clock.at(now);
+        if (full && next >= full[1]) { next = full[1]; commit({ ...view.get(), cursor: next }); togglePlay(); return; }
+        if (next > w[1]) { const span = w[1] - w[0]; setWindow(next - 0.02 * span, next + 0.98 * span); }
+        else if (next < w[0]) { const span = w[1] - w[0]; setWindow(next, next + span); }
         commit({ ...view.get(), cursor: next });
       }
-      last = now;
       requestAnimationFrame(tick);
     };
     requestAnimationFrame(tick);
@@ -219,7 +249,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     return { t: Array.from(joined[0] as ArrayLike<number>), cols: joined.slice(1).map((c) => Array.from(c as ArrayLike<number | null>)) };
   };
 
-  const panelData = (spec: PanelSpec, variants: VariantState[], runNames: string[]): { data: PanelData | null; absent: string | null } => {
+  const panelData = (spec: PanelSpec, variants: VariantState[], runNames: string[]): { data: PanelData | null; absent: string | null; lacking?: boolean } => {
     if (!log || !data?.current) return { data: null, absent: "loading…" };
     const missing = missingRequirement(spec, log);
     if (missing) return { data: null, absent: missing };
@@ -243,9 +273,16 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       const anyPending = variants.some((v) => statuses.get(variantKey(v))?.state !== "error");
       return { data: null, absent: anyPending ? "computing the runs…" : "no variant could be run (see the variant panel)" };
     }
-    const used = spec.sameForAllVariants ? withRuns.slice(0, 1) : withRuns;
+    // Peers and the DCM compute different series: draw the variants that have this panel's.
+    const having = withRuns.filter((v) => hasAny(v, spec.series));
+    if (!having.length) {
+      return { data: null, lacking: true, absent: `not computed by ${withRuns.map((v) => v.name).join(", ")} (${spec.series.join(", ")} ${spec.series.length > 1 ? "are" : "is"} not among their series)` };
+    }
+    const used = spec.sameForAllVariants ? having.slice(0, 1) : having;
     const resps = used.map((v) => cur.runs.get(runIdOf(v)!)!);
-    if (!spec.series.some((n) => resps.some((r) => r.series[n]))) return { data: null, absent: spec.absentReason };
+    if (!spec.series.some((n) => resps.some((r) => r.series[n]))) {
+      return spec.onlyWhenPresent ? { data: null, lacking: true, absent: "none of the variants computes these series" } : { data: null, absent: spec.absentReason };
+    }
     const joined = joinRuns(resps, runNames);
     if (!joined) return { data: null, absent: spec.absentReason };
     const lines: PanelLine[] = [];
@@ -265,14 +302,44 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   };
 
   const runIdOf = (v: VariantState): string | null => data?.run(v).info?.run_id ?? null;
+  /** The series a variant's run serves (null: not known, a server before peers: all). */
+  const seriesOf = (v: VariantState): Set<string> | null => {
+    const names = data?.run(v).info?.series;
+    return names ? new Set(names) : null;
+  };
+  const hasAny = (v: VariantState, names: string[]) => { const have = seriesOf(v); return !have || names.some((n) => have.has(n)); };
+
+  // ---- 3D view and strobe ------------------------------------------------------------
+  const readyVariants = () => view.get().variants.filter((v) => statuses.get(variantKey(v))?.state === "ok" && runIdOf(v));
+  const updateViews = () => {
+    const s = view.get();
+    viewer.el.hidden = !s.ui.view3d;
+    strobe.el.hidden = !s.ui.strobe;
+    viewsRow.hidden = !s.ui.view3d && !s.ui.strobe;
+    viewsRow.classList.toggle("both", s.ui.view3d && s.ui.strobe);
+    if (!log) return;
+    if (s.ui.view3d) {
+      const bodies = readyVariants().map((v) => ({ runId: runIdOf(v)!, label: v.name, color: v.color }));
+      const settled = s.variants.every((v) => statuses.get(variantKey(v))?.state !== "pending");
+      // Wait until every run settled: one scene for the whole set, not one per run arriving.
+      if (settled) viewer.setBodies(log.id, bodies, s.cursor ?? visibleWindow()?.[0] ?? null);
+    } else viewer.setBodies(log.id, [], null);
+    if (s.ui.strobe) {
+      const w = visibleWindow();
+      const zoomed = s.t0 !== null && s.t1 !== null && w ? w : null;
+      strobe.update(log, s.variants.map((v) => ({ name: v.name, color: v.color, runId: statuses.get(variantKey(v))?.state === "ok" ? runIdOf(v) : null })), zoomed);
+    }
+  };
 
   const renderPanels = () => {
     const s = view.get();
     const { runNames } = namesToFetch();
     const w = visibleWindow();
     for (const p of panels) {
-      const { data: d, absent } = panelData(p.spec, s.variants, runNames);
+      const { data: d, absent, lacking } = panelData(p.spec, s.variants, runNames);
       p.setData(d, absent);
+      // A peer-only panel none of the variants has is left out rather than explained.
+      p.el.hidden = !!lacking && !!p.spec.onlyWhenPresent;
       if (w) p.setWindow(w[0], w[1]);
     }
     if (xy && data?.current) {
@@ -335,8 +402,15 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     const s = view.get();
     const runIds = s.variants.map(runIdOf).filter((x): x is string => !!x);
     const { runNames, logNames } = namesToFetch();
+    // Ask each run only for the series it has (an unknown name is a 422).
+    const namesFor = (id: string) => {
+      const v = s.variants.find((x) => runIdOf(x) === id);
+      const have = v ? seriesOf(v) : null;
+      const names = runNames.filter((n) => (have ? have.has(n) : !PEER_SERIES.has(n)));
+      return names.length ? names : ["r6", "r7"];
+    };
     try {
-      const got = await withBusy(data.fetch(f0, f1, maxPoints, logNames, [...new Set(runIds)], runNames));
+      const got = await withBusy(data.fetch(f0, f1, maxPoints, logNames, [...new Set(runIds)], namesFor));
       if (got) renderPanels();
     } catch (err) {
       notify(`Could not load the plot data: ${(err as Error).message}`);
@@ -366,6 +440,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
         statuses.set(key, { state: "ok", cached: info.cached });
         if (disposed || d !== data) return;
         variantPanel.render();
+        updateViews();
         scheduleFetch(true);
         void d.metrics(entry).then(() => renderMetrics());
       }, (err: unknown) => {
@@ -374,6 +449,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
         if (disposed || d !== data) return;
         variantPanel.render();
         renderPanels();
+        updateViews();
       });
     }
     variantPanel.render();
@@ -392,7 +468,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       const id = entry?.info?.run_id;
       return h("tr", { testid: "metrics-row", "data-variant": v.name },
         h("td", {}, h("span", { class: "swatch", style: `background:${v.color}` }), v.name),
-        ...cols.map(([k]) => h("td", { class: "num", "data-metric": k }, m ? fmtNum(m[k]) : "…")),
+        ...cols.map(([k]) => h("td", { class: "num", "data-metric": k }, m ? (m[k] === null || m[k] === undefined ? "—" : fmtNum(m[k])) : "…")),
         h("td", {}, id ? h("a", { href: api.runCsvUrl(id), download: `${log?.name ?? "log"}-${v.name}.csv`, testid: "csv-link" }, "CSV") : ""));
     });
     metricsEl.replaceChildren(
@@ -444,6 +520,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     rebuildPanels();
     applyWindow();
     scheduleFetch(true);
+    updateViews();
   };
 
   const applyWindow = () => {
@@ -474,6 +551,9 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     prev = s;
     rmaxBox.checked = s.ui.rmax;
     xyBox.checked = s.ui.xy;
+    view3dBox.checked = s.ui.view3d;
+    strobeBox.checked = s.ui.strobe;
+    speedSel.value = String(snapSpeed(s.ui.speed));
     if (!s.log_id) return;
     if (!p || p.log_id !== s.log_id || !log) {
       void loadLog(s.log_id);
@@ -501,6 +581,9 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       for (const panel of panels) panel.setCursor(s.cursor);
       xy?.setCursor(s.cursor);
     }
+    if (p.cursor !== s.cursor && s.cursor !== null) viewer.setTime(s.cursor);
+    const viewsSig = (x: ViewState) => JSON.stringify([x.ui.view3d, x.ui.strobe, x.ui.strobe_refs, x.ui.strobe_ref, x.ui.strobe_win, x.t0, x.t1, keys(x)]);
+    if (viewsSig(p) !== viewsSig(s)) updateViews();
   };
   panelSig = `${JSON.stringify(view.get().panels)}|${view.get().ui.rmax}|${view.get().ui.xy}`;
   lastWin = `${view.get().t0}|${view.get().t1}`;
@@ -510,6 +593,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
   // ---- share / export / keys / resize -----------------------------------------------
   const share = async () => {
     try {
+      if (view.get().ui.view3d) await viewer.syncCamera(); // the camera the user left the 3D view at
       const res = await withBusy(api.createView(toRecord(view.get())));
       const url = new URL(res.url, location.origin).href;
       shareOut.hidden = false;
@@ -567,6 +651,9 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     fullRange: () => full,
     runs: () => view.get().variants.map((v) => ({ name: v.name, run_id: runIdOf(v), status: statuses.get(variantKey(v))?.state ?? "none" })),
     setWindow,
+    view3d: () => viewer.info(),
+    strobe: () => strobe.info(),
+    playing: () => playing,
   };
 
   return {
@@ -576,6 +663,8 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       playing = false;
       unsub();
       data?.dispose();
+      viewer.destroy();
+      strobe.destroy();
       window.clearTimeout(fetchTimer);
       document.removeEventListener("keydown", onKey);
       window.removeEventListener("resize", onResize);

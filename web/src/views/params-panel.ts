@@ -1,6 +1,8 @@
 /**
  * The variant panel: one row per variant (colour, name, preset, overrides, run status) and a
- * parameter form generated from DcmParams' JSON schema (descriptions as tooltips).
+ * parameter form generated from the chosen entry's own JSON schema (DcmParams for the DCM
+ * presets, the peer's for VQF / Fusion; descriptions as tooltips). Peers are offered after the
+ * DCM presets, labelled as peers.
  */
 import type { Overrides, ParamSchema, ParamValue, Preset, VariantsInfo } from "../api/types";
 import { PALETTE, type VariantState } from "../state/permalink";
@@ -25,6 +27,30 @@ export interface VariantPanel {
   render(): void;
 }
 
+export const KIND_LABEL: Record<string, string> = { vqf: "VQF", vqf_offline: "VQF offline", fusion: "Fusion AHRS" };
+
+export function isPeer(p: Preset | undefined): boolean {
+  return !!p?.kind && p.kind !== "dcm";
+}
+
+/** The parameter schema of a variant list entry (servers before peers: the DCM's). */
+export function schemaOf(info: VariantsInfo, preset: string): ParamSchema {
+  return info.presets.find((p) => p.name === preset)?.param_schema ?? info.param_schema;
+}
+
+/** `<option>`s for every entry: DCM presets, then peers (and custom variants) in groups. */
+export function presetOptions(info: VariantsInfo, selected?: string): HTMLElement[] {
+  const opt = (p: Preset) => h("option", { value: p.name, selected: p.name === selected || undefined, title: p.description },
+    isPeer(p) ? `${p.name} (peer: ${KIND_LABEL[p.kind!] ?? p.kind})` : p.base ? `${p.name} (custom)` : p.name);
+  const dcm = info.presets.filter((p) => !isPeer(p));
+  const peers = info.presets.filter((p) => isPeer(p));
+  if (!peers.length) return dcm.map(opt);
+  return [
+    h("optgroup", { label: "MatrixPilot DCM" }, ...dcm.map(opt)),
+    h("optgroup", { label: "Peer estimators (not DCM)" }, ...peers.map(opt)),
+  ];
+}
+
 export function nextColor(used: string[]): string {
   return PALETTE.find((c) => !used.includes(c)) ?? PALETTE[used.length % PALETTE.length];
 }
@@ -42,7 +68,7 @@ export function createVariantPanel(ctx: VariantPanelContext): VariantPanel {
   const render = () => {
     const variants = ctx.variants();
     const rows = variants.map((v, i) => variantRow(v, i));
-    const presetSel = h("select", { testid: "add-preset" }, ...ctx.info.presets.map((p) => h("option", { value: p.name, title: p.description }, p.name)));
+    const presetSel = h("select", { testid: "add-preset" }, ...presetOptions(ctx.info));
     const add = h("button", {
       class: "primary", testid: "add-variant",
       onclick: () => {
@@ -76,8 +102,15 @@ export function createVariantPanel(ctx: VariantPanelContext): VariantPanel {
         if (val && !others.includes(val)) update({ name: val }); else render();
       },
     });
-    const preset = h("select", { testid: "variant-preset", onchange: (e) => update({ preset: (e.target as HTMLSelectElement).value }) },
-      ...ctx.info.presets.map((p) => h("option", { value: p.name, selected: p.name === v.preset || undefined, title: p.description }, p.name)));
+    const preset = h("select", {
+      testid: "variant-preset",
+      onchange: (e) => {
+        // Keep only the overrides the new entry's schema knows (a peer has other parameters).
+        const next = (e.target as HTMLSelectElement).value;
+        const known = schemaOf(ctx.info, next).properties;
+        update({ preset: next, overrides: Object.fromEntries(Object.entries(v.overrides).filter(([k]) => k in known)) });
+      },
+    }, ...presetOptions(ctx.info, v.preset));
     const nOver = Object.keys(v.overrides).length;
     const overrides = h("span", { class: "small muted", testid: "variant-overrides", title: Object.entries(v.overrides).map(([k, x]) => `${k}=${String(x)}`).join("\n") },
       nOver ? Object.entries(v.overrides).map(([k, x]) => `${k}=${String(x)}`).join(", ") : "");
@@ -96,7 +129,7 @@ export function createVariantPanel(ctx: VariantPanelContext): VariantPanel {
 /** A form for every parameter in the schema; submit gives the overrides that differ from the preset. */
 export function paramForm(info: VariantsInfo, v: VariantState, submit: (o: Overrides) => void, cancel: () => void): HTMLElement {
   const preset: Preset | undefined = info.presets.find((p) => p.name === v.preset);
-  const schema: ParamSchema = info.param_schema;
+  const schema: ParamSchema = schemaOf(info, v.preset);
   const inputs: { name: string; read: () => ParamValue | undefined }[] = [];
   const fields = Object.entries(schema.properties).map(([name, prop]) => {
     const base = preset?.params[name] ?? prop.default;
@@ -120,7 +153,7 @@ export function paramForm(info: VariantsInfo, v: VariantState, submit: (o: Overr
       h("span", { class: "param-name" }, name), input, h("span", { class: "param-doc" }, (prop.description ?? "").split(". ")[0]));
   });
   const form = h("form", { class: "param-form", testid: "param-form" },
-    h("h3", {}, `Parameters of "${v.name}" (preset ${v.preset}; hover a name for its documentation)`),
+    h("h3", {}, `Parameters of "${v.name}" (${isPeer(preset) ? `peer estimator ${v.preset}` : `preset ${v.preset}`}; hover a name for its documentation)`),
     h("div", { class: "param-grid" }, ...fields),
     h("div", { class: "form-actions" },
       h("button", { type: "submit", class: "primary", testid: "apply-params" }, "Apply"),

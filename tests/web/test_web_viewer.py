@@ -1,0 +1,275 @@
+"""The comparison view's 3D panel, playback and strobe panel in the browser, against the real
+server (its in-process viser included): the iframe renders, the boards follow the dashboard's
+cursor (read back from the server's scene handles), PUT time is coalesced, play advances the
+cursor at the chosen speed, the strobe shows the note's ω·latency lag, and a permalink
+reproduces the 3D camera and the strobe settings."""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.browser
+
+OMEGA_LATENCY_DEG = 468.0 * 0.085  # 39.8°: 78 RPM, 85 ms uncompensated magnetometer latency
+FAST = (33.0, 39.5)  # the strobe log's 78 RPM stretch
+
+
+def open_sample(page, live_server, name: str = "strobe") -> None:  # noqa: ANN001
+    page.goto(live_server.url + "/")
+    row = page.locator("[data-testid=log-row][data-kind=sample]", has_text=name)
+    row.get_by_test_id("open-log").click()
+    page.get_by_test_id("compare").wait_for()
+
+
+def scene_token(page) -> str:  # noqa: ANN001
+    """The 3D view's scene, once created and shown by the iframe's viser client."""
+    page.wait_for_function("(() => { const v = window.__dizzy.view3d(); return v && v.token; })()")
+    return page.evaluate("window.__dizzy.view3d().token")
+
+
+def wait_client(page, live_server, token: str) -> list[dict]:  # noqa: ANN001
+    """Until the iframe's viser client has the view's boards; its read-back."""
+    url = f"{live_server.url}/api/scenes/{token}/clients"
+    page.wait_for_function(
+        f"fetch('{url}').then(r => r.json()).then(c => c.length > 0 && c[0].camera !== null)"
+    )
+    return page.request.get(url).json()
+
+
+def angle_between_deg(q1: list[float], q2: list[float]) -> float:
+    dot = abs(float(np.dot(np.asarray(q1), np.asarray(q2))))
+    return math.degrees(2 * math.acos(min(1.0, dot)))
+
+
+def distinct_colours(png: bytes) -> int:
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    return len(img.getcolors(maxcolors=1 << 24) or [])
+
+
+def test_3d_view_renders_and_follows_the_cursor(page, live_server, ready, shot) -> None:  # noqa: ANN001
+    open_sample(page, live_server)
+    ready(page)
+    token = scene_token(page)
+    scene = page.request.get(f"{live_server.url}/api/scenes/{token}").json()
+    assert [b["label"] for b in scene["bodies"]] == ["truth", "baseline", "full"]
+    colours = {b["label"]: b["color"] for b in scene["bodies"]}
+    variants = {v["name"]: v["color"] for v in page.evaluate("window.__dizzy.state()")["variants"]}
+    assert colours["baseline"] == variants["baseline"] and colours["full"] == variants["full"]
+    wait_client(page, live_server, token)
+
+    # The iframe's WebGL canvas shows the scene (many colours, not a blank page).
+    page.wait_for_function(
+        "(() => { const f = document.querySelector('[data-testid=viewer3d-frame]');"
+        " const d = f.contentDocument;"
+        " return d && [...d.querySelectorAll('canvas')].some(c => c.width > 300 && c.height > 200); })()"
+    )
+    canvas = page.frame_locator("[data-testid=viewer3d-frame]").locator("canvas")
+    big = next(
+        i
+        for i in range(canvas.count())
+        if (canvas.nth(i).bounding_box() or {"width": 0})["width"] > 300
+    )
+    # three.js paints on its own frames: wait until the picture has the scene in it
+    for _ in range(50):
+        colours = distinct_colours(canvas.nth(big).screenshot())
+        if colours > 200:
+            break
+        page.wait_for_timeout(100)
+    assert colours > 200, colours
+
+    # Hover sweeps the cursor across the plot: the boards follow, one PUT at a time.
+    puts: list[str] = []
+    in_flight = [0, 0]  # now, max
+
+    def on_request(req) -> None:  # noqa: ANN001
+        if req.method == "PUT" and req.url.endswith("/time"):
+            puts.append(req.url)
+            in_flight[0] += 1
+            in_flight[1] = max(in_flight[1], in_flight[0])
+
+    def on_done(req) -> None:  # noqa: ANN001
+        if req.method == "PUT" and req.url.endswith("/time"):
+            in_flight[0] -= 1
+
+    page.on("request", on_request)
+    page.on("requestfinished", on_done)
+    page.on("requestfailed", on_done)
+    before = wait_client(page, live_server, token)[0]
+    over = page.locator("[data-testid=panel-rmat_z] .u-over")
+    box = over.bounding_box()
+    y = box["y"] + box["height"] / 2
+    n_moves = 60
+    page.mouse.move(box["x"] + 0.05 * box["width"], y)
+    page.mouse.move(box["x"] + 0.70 * box["width"], y, steps=n_moves)
+    page.wait_for_function("window.__dizzy.view3d().time.inFlight === false")
+    info = page.evaluate("window.__dizzy.view3d()")
+    assert info["wantedT"] > 30.0  # 70 % of the 50 s log
+    page.wait_for_function(
+        f"fetch('{live_server.url}/api/scenes/{token}/clients').then(r => r.json())"
+        f".then(c => Math.abs(c[0].t - {info['wantedT']}) < 1e-6)"
+    )
+    after = page.request.get(f"{live_server.url}/api/scenes/{token}/clients").json()[0]
+    assert after["t"] == pytest.approx(info["wantedT"])
+    for key in ("truth", *(b["key"] for b in scene["bodies"] if b["kind"] == "variant")):
+        assert angle_between_deg(before["wxyz"][key], after["wxyz"][key]) > 5.0, key
+    # coalesced: never two in flight, far fewer requests than cursor moves
+    assert in_flight[1] == 1, in_flight
+    assert 1 <= len(puts) < n_moves, len(puts)
+    assert info["time"]["pushed"] >= n_moves // 2
+    shot(page, "viewer3d-compare")
+
+
+def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) -> None:  # noqa: ANN001
+    open_sample(page, live_server)
+    ready(page)
+    token = scene_token(page)
+    page.evaluate("window.__dizzy.setWindow(10, 30)")
+    page.get_by_test_id("play-speed").select_option("2")
+    page.wait_for_function("window.__dizzy.state().ui.speed === 2")
+    page.get_by_test_id("play").click()
+    page.wait_for_function("window.__dizzy.playing() && window.__dizzy.state().cursor !== null")
+    c0, w0 = page.evaluate("[window.__dizzy.state().cursor, performance.now()]")
+    page.wait_for_function(f"window.__dizzy.state().cursor > {c0 + 2.0}")
+    c1, w1 = page.evaluate("[window.__dizzy.state().cursor, performance.now()]")
+    rate = (c1 - c0) / ((w1 - w0) / 1000)
+    assert 1.5 < rate < 2.6, rate  # ×2 real time, from the wall clock
+    page.locator("body").press(" ")  # the same play, from the keyboard: pause
+    page.wait_for_function("window.__dizzy.playing() === false")
+    cursor = page.evaluate("window.__dizzy.state().cursor")
+    # the plots' cursor and the 3D view end at the same time
+    page.wait_for_function(
+        f"fetch('{live_server.url}/api/scenes/{token}').then(r => r.json())"
+        f".then(s => Math.abs(s.t - {cursor}) < 1e-6)"
+    )
+    readout = page.get_by_test_id("readout-rmat_z").inner_text()
+    assert f"t {cursor:.1f}"[:-1] in readout, (readout, cursor)
+    assert "c=" in page.url or page.wait_for_function("location.hash.includes('c=')")
+
+
+def test_strobe_shows_the_uncompensated_lag_and_full_lines_up(
+    page, live_server, ready, shot
+) -> None:  # noqa: ANN001
+    open_sample(page, live_server)
+    ready(page)
+    page.get_by_test_id("strobe-toggle").check()
+    page.evaluate(f"window.__dizzy.setWindow({FAST[0]}, {FAST[1]})")
+    page.get_by_test_id("strobe-refs").select_option("nesw")
+    page.wait_for_function(
+        "(() => { const s = window.__dizzy.strobe(); return s.state === 'ok' && s.rows.length === 2"
+        " && s.query.refsDeg.length === 4; })()"
+    )
+    info = page.evaluate("window.__dizzy.strobe()")
+    assert info["reference_label"] == "truth"
+    assert info["query"]["t0"] == pytest.approx(FAST[0]) and info["query"]["t1"] == pytest.approx(
+        FAST[1]
+    )
+    rows = {r["name"]: r for r in info["rows"]}
+    assert rows["baseline"]["mean_lag_deg"] == pytest.approx(OMEGA_LATENCY_DEG, rel=0.10)
+    assert rows["baseline"]["mean_lag_ms"] == pytest.approx(85.0, rel=0.10)
+    assert abs(rows["full"]["mean_lag_deg"]) < 2.0
+    assert rows["full"]["n_flashes"] >= 30
+    table = page.locator(
+        "[data-testid=strobe-row][data-variant=baseline] [data-metric=mean_lag_deg]"
+    )
+    assert float(table.inner_text()) == pytest.approx(OMEGA_LATENCY_DEG, rel=0.10)
+    assert page.locator("[data-testid=strobe-disk]").count() == 3  # reference + 2 variants
+    disk = page.locator("[data-testid=strobe-disk][data-variant=baseline]")
+    assert distinct_colours(disk.screenshot()) > 20
+    shot(page, "strobe-panel")
+
+
+def test_a_log_without_magnetometer_says_nothing_to_strobe(page, live_server, ready) -> None:  # noqa: ANN001
+    t = np.arange(0, 20, 0.01)
+    rows = "\n".join(f"{x:.2f},0,0,{2.0 if x > 5 else 0.0},0,0,-1" for x in t)
+    csv = ("t,gx,gy,gz,ax,ay,az\n" + rows + "\n").encode()
+    r = page.request.post(
+        live_server.url + "/api/logs",
+        multipart={"file": {"name": "nomag.csv", "mimeType": "text/csv", "buffer": csv}},
+    )
+    assert r.status == 201, r.text()
+    log_id = r.json()["id"]
+    page.goto(f"{live_server.url}/#v=2&log={log_id}&a0=full&st=1&3d=0")
+    ready(page)
+    msg = page.get_by_test_id("strobe-message")
+    msg.filter(has_text="nothing to strobe").wait_for()
+    assert "no magnetometer" in msg.inner_text()
+    assert page.locator("[data-testid=strobe-row]").count() == 0
+    assert page.get_by_test_id("viewer3d").is_hidden()
+
+
+def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN001
+    page, browser, live_server, ready, shot
+) -> None:
+    open_sample(page, live_server)
+    ready(page)
+    token = scene_token(page)
+    wait_client(page, live_server, token)
+    page.get_by_test_id("strobe-toggle").check()
+    page.get_by_test_id("strobe-refs").select_option("nesw")
+    page.get_by_test_id("strobe-reference").select_option("v:full")
+    page.get_by_test_id("strobe-t0").fill("34")
+    page.get_by_test_id("strobe-t1").fill("39")
+    page.get_by_test_id("strobe-t1").press("Enter")
+    page.wait_for_function("JSON.stringify(window.__dizzy.state().ui.strobe_win) === '[34,39]'")
+    start = page.request.get(f"{live_server.url}/api/scenes/{token}/camera").json()
+
+    # Orbit the camera with the mouse in the iframe, then leave it: the dashboard reads it back.
+    frame = page.get_by_test_id("viewer3d-frame")
+    box = frame.bounding_box()
+    # (low in the frame: headless chromium's "software WebGL" notice sits at the top left)
+    cx, cy = box["x"] + box["width"] * 0.6, box["y"] + box["height"] * 0.8
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 80, cy - 30, steps=12)
+    page.mouse.up()
+    page.mouse.move(box["x"] + box["width"] / 2, box["y"] - 40)  # out of the iframe
+    page.wait_for_function("window.__dizzy.state().ui.camera !== null")
+    camera = page.evaluate("window.__dizzy.state().ui.camera")
+    assert max(abs(a - b) for a, b in zip(camera["position"], start["position"], strict=True)) > 0.1
+    page.wait_for_function("window.__dizzy.strobe().state === 'ok'")
+    original = page.evaluate("window.__dizzy.state()")
+    assert original["ui"]["strobe_ref"] == "v:full" and original["ui"]["strobe_refs"] == "nesw"
+
+    page.get_by_test_id("share").click()
+    link = page.get_by_test_id("share-url")
+    link.wait_for(state="visible")
+    url = link.input_value()
+    fresh = browser.new_context(viewport={"width": 1280, "height": 720})
+    try:
+        other = fresh.new_page()
+        other.goto(url)
+        ready(other)
+        shared = other.evaluate("window.__dizzy.state()")
+        for key in ("strobe", "strobe_refs", "strobe_ref", "strobe_win", "view3d", "speed"):
+            assert shared["ui"][key] == original["ui"][key], key
+        for key in ("position", "look_at"):
+            assert shared["ui"]["camera"][key] == pytest.approx(
+                original["ui"]["camera"][key], abs=1e-3
+            )
+        # the new scene's client shows that camera
+        token2 = scene_token(other)
+        assert token2 != token
+        shown = wait_client(other, live_server, token2)[0]["camera"]
+        other.wait_for_function(
+            f"fetch('{live_server.url}/api/scenes/{token2}/clients').then(r => r.json())"
+            f".then(c => Math.abs(c[0].camera.position[0] - {camera['position'][0]}) < 1e-2)"
+        )
+        shown = other.request.get(f"{live_server.url}/api/scenes/{token2}/clients").json()[0]
+        assert shown["camera"]["position"] == pytest.approx(camera["position"], abs=1e-2)
+        assert shown["camera"]["look_at"] == pytest.approx(camera["look_at"], abs=1e-2)
+        # and the strobe the same numbers, measured with variant full over 34–39 s
+        other.wait_for_function("window.__dizzy.strobe().state === 'ok'")
+        s = other.evaluate("window.__dizzy.strobe()")
+        assert s["reference_label"].startswith("variant")
+        assert s["query"]["t0"] == 34 and s["query"]["t1"] == 39
+        assert s["query"]["refsDeg"] == [0, 90, 180, 270]
+        assert other.get_by_test_id("strobe-reference").input_value() == "v:full"
+        shot(other, "viewer3d-strobe-from-permalink")
+    finally:
+        fresh.close()

@@ -1,0 +1,210 @@
+/**
+ * The 3D view: viser's page (served by the Dizzy server at `viser/<token>/`) in an iframe,
+ * one scene per set of boards. The scene is created for the comparison's current runs
+ * (colours and labels as in the plots) and recreated, the old one deleted, when that set
+ * changes. Time follows the dashboard's cursor through `PUT /api/scenes/{token}/time`,
+ * coalesced by `latestSender` (one request in flight, one per frame at most, latest wins).
+ * The camera lives in viser; this view reads it back (while the pointer is over the iframe,
+ * when it leaves, and on demand) so permalinks can keep it.
+ */
+import type { Api } from "../api/client";
+import type { Camera, SceneInfo } from "../api/types";
+import { latestSender, type LatestSender, type LatestStats } from "../state/latest";
+import type { CameraState } from "../state/permalink";
+import { h } from "./dom";
+
+export interface Viewer3dBody {
+  runId: string;
+  label: string;
+  color: string;
+}
+
+export interface Viewer3dContext {
+  api: Api;
+  /** The view's camera (null: the viewer's default framing) for a new scene. */
+  camera: () => CameraState | null;
+  /** The user moved the camera (read back from the server). */
+  onCamera: (camera: CameraState) => void;
+}
+
+export interface Viewer3dInfo {
+  token: string | null;
+  url: string | null;
+  /** Scenes created by this view so far. */
+  scenes: number;
+  bodies: string[];
+  /** The last time asked for, and the last time the server confirmed, s. */
+  wantedT: number | null;
+  shownT: number | null;
+  /** Server time to pose the boards, last PUT, ms. */
+  frameMs: number | null;
+  time: LatestStats;
+  message: string | null;
+}
+
+export interface Viewer3dHandle {
+  readonly el: HTMLElement;
+  /** Show these runs of a log (recreates the scene only when the set changes). */
+  setBodies(logId: string, bodies: Viewer3dBody[], t: number | null): void;
+  setTime(t: number): void;
+  /** Read the camera back from the server; reports it through `onCamera` when it moved. */
+  syncCamera(): Promise<void>;
+  info(): Viewer3dInfo;
+  destroy(): void;
+}
+
+const CAMERA_POLL_MS = 1000;
+
+export function toCameraState(c: Camera): CameraState {
+  return { position: [...c.position], look_at: [...c.look_at], up_direction: c.up_direction ? [...c.up_direction] : [0, 0, 1] };
+}
+
+/** Same camera within rounding (the client echoes what it was told in float32). */
+export function sameCamera(a: CameraState | null, b: CameraState | null, tol = 1e-3): boolean {
+  if (!a || !b) return a === b;
+  const close = (x: number[], y: number[]) => x.every((v, i) => Math.abs(v - y[i]) <= tol * Math.max(1, Math.abs(v)));
+  return close(a.position, b.position) && close(a.look_at, b.look_at) && close(a.up_direction, b.up_direction);
+}
+
+export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
+  const { api } = ctx;
+  const frame = h("iframe", { class: "viewer3d-frame", testid: "viewer3d-frame", title: "3D view of the boards" });
+  const note = h("span", { class: "panel-note", testid: "viewer3d-note" });
+  const message = h("p", { class: "panel-absent", testid: "viewer3d-message", hidden: true });
+  const el = h("section", { class: "panel viewer3d", testid: "viewer3d" },
+    h("header", { class: "panel-head" }, h("h3", {}, "3D view"), note),
+    message, frame);
+  frame.hidden = true;
+
+  let scene: SceneInfo | null = null;
+  let sig = "";
+  let gen = 0;
+  let scenes = 0;
+  let wantedT: number | null = null;
+  let shownT: number | null = null;
+  let frameMs: number | null = null;
+  let known: CameraState | null = null;
+  let msg: string | null = null;
+  let poll: number | undefined;
+  let disposed = false;
+
+  const sendTime = (t: number) => {
+    const s = scene;
+    if (!s) return Promise.resolve();
+    return api.setSceneTime(s.token, t).then((r) => {
+      if (scene === s) { shownT = r.t; frameMs = r.frame_ms; renderNote(); }
+    });
+  };
+  let sender: LatestSender<number> = latestSender(sendTime);
+
+  const renderNote = () => {
+    const names = scene?.bodies.map((b) => b.label).join(", ") ?? "";
+    note.textContent = scene ? `${names} · drag to orbit, wheel to zoom${shownT !== null ? ` · t ${shownT.toFixed(2)} s` : ""}` : "";
+  };
+  const showMessage = (text: string | null) => {
+    msg = text;
+    message.hidden = text === null;
+    message.textContent = text ?? "";
+    frame.hidden = text !== null || !scene;
+  };
+
+  const drop = (s: SceneInfo | null) => {
+    if (s) api.deleteScene(s.token).catch(() => undefined); // gone already is fine
+  };
+
+  const syncCamera = async () => {
+    const s = scene;
+    if (!s) return;
+    try {
+      const cam = toCameraState(await api.sceneCamera(s.token));
+      if (scene !== s || sameCamera(cam, known)) return;
+      known = cam;
+      ctx.onCamera(cam);
+    } catch {
+      // no client yet, or the scene expired: nothing to keep
+    }
+  };
+
+  const create = async (g: number, logId: string, bodies: Viewer3dBody[], t: number | null) => {
+    const old = scene;
+    if (old) await syncCamera(); // the new scene keeps the camera the user had
+    scene = null;
+    drop(old);
+    if (g !== gen || disposed) return;
+    let created: SceneInfo;
+    try {
+      created = await api.createScene({
+        log_id: logId, run_ids: bodies.map((b) => b.runId), labels: bodies.map((b) => b.label),
+        colors: bodies.map((b) => b.color), t, camera: ctx.camera(),
+      });
+    } catch (err) {
+      if (g === gen) showMessage(`The 3D view is not available: ${(err as Error).message}`);
+      return;
+    }
+    if (g !== gen || disposed) { drop(created); return; }
+    scene = created;
+    scenes++;
+    known = created.camera ? toCameraState(created.camera) : null;
+    shownT = created.t;
+    frame.src = api.sceneUrl(created);
+    showMessage(null);
+    renderNote();
+    if (wantedT !== null && wantedT !== created.t) sender.push(wantedT);
+  };
+
+  const stopPoll = () => { window.clearInterval(poll); poll = undefined; };
+  frame.addEventListener("mouseenter", () => {
+    stopPoll();
+    poll = window.setInterval(() => void syncCamera(), CAMERA_POLL_MS);
+  });
+  frame.addEventListener("mouseleave", () => { stopPoll(); void syncCamera(); });
+
+  const onPageHide = () => {
+    // Leaving the page: free the scene (keepalive lets the request outlive the page).
+    if (scene) void fetch(api.url(`/api/scenes/${encodeURIComponent(scene.token)}`), { method: "DELETE", keepalive: true }).catch(() => undefined);
+  };
+  window.addEventListener("pagehide", onPageHide);
+
+  return {
+    el,
+    setBodies(logId, bodies, t) {
+      const next = JSON.stringify([logId, bodies]);
+      if (next === sig) return;
+      sig = next;
+      const g = ++gen;
+      sender.cancel();
+      sender = latestSender(sendTime);
+      if (t !== null) wantedT = t;
+      if (!bodies.length) {
+        const old = scene;
+        scene = null;
+        drop(old);
+        renderNote();
+        showMessage("The 3D view shows the boards once the variants' runs are ready.");
+        return;
+      }
+      void create(g, logId, bodies, wantedT);
+    },
+    setTime(t) {
+      if (!Number.isFinite(t) || t === wantedT) return; // the hover, then the same cursor committed
+      wantedT = t;
+      if (scene) sender.push(t);
+    },
+    syncCamera,
+    info: () => ({
+      token: scene?.token ?? null, url: scene ? api.sceneUrl(scene) : null, scenes,
+      bodies: scene?.bodies.map((b) => b.key) ?? [], wantedT, shownT, frameMs,
+      time: sender.stats(), message: msg,
+    }),
+    destroy() {
+      disposed = true;
+      gen++;
+      stopPoll();
+      sender.cancel();
+      window.removeEventListener("pagehide", onPageHide);
+      drop(scene);
+      scene = null;
+      el.remove();
+    },
+  };
+}
