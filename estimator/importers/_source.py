@@ -37,6 +37,23 @@ def source_bytes(source: Source) -> tuple[bytes, str]:
     return source.read(), Path(str(getattr(source, "name", "") or "")).name
 
 
+def decode_text(data: bytes, what: str = "a CSV log") -> str:
+    """UTF-8 text of a text log (a BOM is dropped).
+
+    Raises:
+        LogFormatError: invalid UTF-8 or a NUL byte, naming the line where it starts.
+    """
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise LogFormatError("not UTF-8 text (binary data?)", line=line) from None
+    if "\x00" in text:
+        line = text[: text.index("\x00")].count("\n") + 1
+        raise LogFormatError(f"NUL byte: this is binary data, not {what}", line=line)
+    return text
+
+
 def read_string_table(
     text: str, *, skiprows: int, sep: str = ",", skip_blank_lines: bool = True
 ) -> pd.DataFrame:

@@ -19,7 +19,12 @@ import numpy as np
 import pandas as pd
 
 from estimator.errors import LogFormatError
-from estimator.importers._source import read_float_table, read_string_table, source_bytes
+from estimator.importers._source import (
+    decode_text,
+    read_float_table,
+    read_string_table,
+    source_bytes,
+)
 from estimator.log import RMAT_NAMES, SENSOR_COLUMNS, TRUE_RMAT_NAMES, ImuLog, check_time
 
 G0 = 9.80665  # m/s^2 per g
@@ -137,15 +142,7 @@ def parse_bytes(data: bytes, *, name: str = "") -> ImuLog:
     fast = _parse_fast(data, name)
     if fast is not None:
         return fast
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise LogFormatError("not UTF-8 text (binary data?)", line=line) from None
-    if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise LogFormatError("NUL byte: this is binary data, not a CSV log", line=line)
-    return _parse_strings(text, name)
+    return _parse_strings(decode_text(data), name)
 
 
 def _parse_fast(data: bytes, name: str) -> ImuLog | None:

@@ -44,7 +44,7 @@ import numpy.typing as npt
 import pandas as pd
 
 from estimator.errors import LogFormatError, UnknownFormatError
-from estimator.importers._source import read_string_table, source_bytes
+from estimator.importers._source import decode_text, read_string_table, source_bytes
 from estimator.log import ImuLog, check_time
 
 FloatArray = npt.NDArray[np.float64]
@@ -444,12 +444,4 @@ def read(
         ``ImuLog`` in the canonical frame and units (gyro rad/s, accel g, udb body axes).
     """
     data, name = source_bytes(source)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise LogFormatError("not UTF-8 text (binary data?)", line=line) from None
-    if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
-        raise LogFormatError("NUL byte: this is binary data, not a CSV log", line=line)
-    return parse_text(text, mapping=mapping, name=name)
+    return parse_text(decode_text(data), mapping=mapping, name=name)
