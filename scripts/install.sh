@@ -8,7 +8,9 @@ cd "$(dirname "$0")/.."
 if ! command -v uv >/dev/null 2>&1; then
   python3 -m pip install --quiet --disable-pip-version-check "uv==0.13.14"
 fi
-uv sync --frozen --quiet
+# --compile-bytecode: every process (server, parser children, test workers) imports from .pyc,
+# also where PYTHONDONTWRITEBYTECODE is set (pandas alone compiles for ~1 s otherwise)
+uv sync --frozen --quiet --compile-bytecode
 
 if [ -f web/package.json ]; then
   (cd web && npm ci --no-audit --no-fund --loglevel=error && npm run --silent build)
