@@ -92,6 +92,12 @@ def compute_metrics(log: ImuLog, series: dict[str, FloatArray]) -> Metrics:
         mask &= log.score_mask
     tilt_rmse, tilt_max = _rmse_max(tilt[mask])
     head_rmse, head_max = _rmse_max(heading[mask])
-    spin_dps = np.degrees(np.linalg.norm(log.gyro, axis=1)) if log.gyro is not None else tilt * 0
+    spin_dps = series.get("spin_dps")  # the DCM's own: the raw gyro magnitude, deg/s
+    if spin_dps is None:
+        if log.gyro is not None:
+            g = log.gyro
+            spin_dps = np.degrees(np.sqrt(g[:, 0] ** 2 + g[:, 1] ** 2 + g[:, 2] ** 2))
+        else:
+            spin_dps = tilt * 0
     recover, end_s = recover_time(log.t, np.where(np.isfinite(tilt), tilt, np.inf), spin_dps)
     return Metrics(tilt_rmse, tilt_max, head_rmse, head_max, recover, end_s)
