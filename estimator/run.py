@@ -77,10 +77,16 @@ class RunResult:
         return np.ascontiguousarray(self.out[:9].T).reshape(-1, 3, 3)
 
 
-def run_kernel(inputs: KernelInputs, params: DcmParams, state: DcmState) -> FloatArray:
-    """Advance ``state`` over ``inputs`` in place; return the (26, N) outputs."""
+def run_kernel(
+    inputs: KernelInputs, params: DcmParams, state: DcmState, *, dtype: type = np.float64
+) -> FloatArray:
+    """Advance ``state`` over ``inputs`` in place; return the (26, N) outputs.
+
+    The state is float64 whatever ``dtype``: ``float32`` only rounds what is written out
+    (half the memory and memory traffic, for plotting), never the computation.
+    """
     coeffs = setup(params)
-    out = np.empty((len(OUT_NAMES), inputs.t.shape[0]))
+    out = np.empty((len(OUT_NAMES), inputs.t.shape[0]), dtype=dtype)
     if inputs.t.shape[0]:
         dcm_kernel(
             inputs.t, inputs.gyro, inputs.accel, inputs.mag, inputs.mag_new,
@@ -102,6 +108,7 @@ def run_variant(
     *,
     init: str = "sensors",
     inputs: KernelInputs | None = None,
+    dtype: type = np.float64,
 ) -> RunResult:
     """Replay ``log`` through the DCM with ``params``.
 
@@ -110,10 +117,12 @@ def run_variant(
         params: the full parameter set.
         init: initial attitude, ``sensors`` or ``identity`` (see ``attitude_init``).
         inputs: the log's prepared arrays, to share them between variants.
+        dtype: of the output series: ``float64``, or ``float32`` for plotting (the
+            computation is float64 either way; the truth errors are float64).
     """
     inputs = inputs or KernelInputs.from_log(log)
     state = initial_state(initial_attitude(log, init), params, inputs.t)
-    out = run_kernel(inputs, params, state)
+    out = run_kernel(inputs, params, state, dtype=dtype)
     series = {name: out[i] for i, name in enumerate(OUT_NAMES)}
     result = RunResult(t=inputs.t, series=series, params=params, state=state, out=out)
     if log.truth is not None:

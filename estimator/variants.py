@@ -21,6 +21,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from estimator.custom_variants import PEER_NAMES, load_custom_variants
 from estimator.errors import ParamError
 from estimator.log import ImuLog
@@ -119,6 +121,7 @@ def run_spec(
     *,
     init: str = "sensors",
     inputs: KernelInputs | None = None,
+    dtype: type = np.float64,
 ) -> RunResult | PeerResult:
     """Replay ``log`` through ``spec``.
 
@@ -128,6 +131,8 @@ def run_spec(
         init: the DCM's initial attitude (``sensors``/``identity``); peers start themselves
             from their first samples and ignore it.
         inputs: the log's prepared DCM arrays, to share them between DCM variants.
+        dtype: of the DCM's output series (``float32`` halves them, for plotting); peers
+            return float64.
 
     Returns:
         A result with ``.t`` (N,) s and ``.series`` (name -> (N,) float64): ``r0..r8`` and, with
@@ -137,7 +142,7 @@ def run_spec(
     params = spec.typed_params()
     if spec.kind == "dcm":
         assert isinstance(params, DcmParams)
-        return run_variant(log, params, init=init, inputs=inputs)
+        return run_variant(log, params, init=init, inputs=inputs, dtype=dtype)
     if spec.kind == "fusion":
         assert isinstance(params, FusionParams)
         return run_fusion(log, params)

@@ -41,9 +41,9 @@ class Settings(BaseSettings):
     """Byte budget of the in-memory LRU of parsed logs (float64, the kernel's input)."""
     response_cache_mb: int = Field(64, ge=0)
     """Byte budget of the LRU of encoded series responses (ids are content hashes)."""
-    max_concurrent_runs: int = Field(1, ge=1)
-    """Runs computed at once (each holds ~30 x N float64 while it runs: 170 MB at 720 k
-    samples); 1 keeps a 1-hour log under 1 GB, more uses more cores."""
+    max_concurrent_runs: int = Field(2, ge=1)
+    """Runs computed at once (each holds its ~28 float32 series while it runs: 80 MB at 720 k
+    samples); 2 uses both cores of a 2-core machine and keeps a 1-hour log under 1 GB."""
     parse_timeout_s: float = Field(120.0, gt=0)
     """A parse running longer is killed (its child process) and the upload refused (422)."""
     max_series_points: int = Field(20000, ge=2)

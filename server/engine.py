@@ -174,15 +174,18 @@ class Engine:
     def _run_ids_of(self, log_id: str) -> set[str]:
         return {rid for rid, lid in self._run_logs.items() if lid == log_id}
 
-    def _replay(self, log_id: str, spec: VariantSpec, init: str) -> RunResult | PeerResult:
+    def _replay(
+        self, log_id: str, spec: VariantSpec, init: str, dtype: type = np.float32
+    ) -> RunResult | PeerResult:
+        """The run; its series in float32 (what plots need: half the memory) by default."""
         log, inputs = self._inputs(log_id)
-        return run_spec(log, spec, init=init, inputs=inputs)
+        return run_spec(log, spec, init=init, inputs=inputs, dtype=dtype)
 
     def _cache_series(
         self, run_id: str, log_id: str, result: RunResult | PeerResult
     ) -> dict[str, Any]:
         self._run_logs[run_id] = log_id
-        out = {name: arr.astype(np.float32) for name, arr in result.series.items()}
+        out = {name: arr.astype(np.float32, copy=False) for name, arr in result.series.items()}
         for name, arr in out.items():
             self.runs.put((run_id, name), arr)
         return out
@@ -236,11 +239,15 @@ class Engine:
     def full_run(self, run: RunRecord) -> RunResult | PeerResult:
         """The run at full precision (not cached: for exports)."""
         with self._run_slots:
-            return self._replay(run.log_id, spec_of(run), run.init)
+            return self._replay(run.log_id, spec_of(run), run.init, dtype=np.float64)
 
     def warm_up(self) -> None:
-        """Load the compiled kernel (numba cache) with a tiny replay, off the request path."""
+        """Load the compiled kernels (numba cache) with tiny replays, off the request path:
+        float32 outputs (plots) and float64 (exports)."""
         n = 64
         t = np.arange(n) / 100.0
         accel = np.tile([0.0, 0.0, -1.0], (n, 1))
-        run_variant(ImuLog(t=t, gyro=np.zeros((n, 3)), accel=accel), DcmParams())
+        truth = np.tile(np.eye(3).ravel(), (n, 1))
+        log = ImuLog(t=t, gyro=np.zeros((n, 3)), accel=accel, truth=truth)
+        for dtype in (np.float32, np.float64):
+            run_variant(log, DcmParams(), dtype=dtype)

@@ -7,7 +7,7 @@ import pytest
 
 from estimator.importers import read_log
 from estimator.presets import PRESETS
-from estimator.run import run_variants
+from estimator.run import run_variant, run_variants
 from estimator.scenarios import simulate
 from tests.conftest import SAMPLE_LOGS
 
@@ -67,3 +67,20 @@ def test_orthonormal_over_one_hour() -> None:
             spinning = spin > 400
             early, late = err[spinning][:1000].max(), err[spinning][-1000:].max()
             assert late < 1e-2 and late <= early * 1.01, name
+
+
+def test_float32_outputs_round_only_what_is_written() -> None:
+    """dtype=float32 halves the outputs for plotting; the computation stays float64."""
+    log = simulate("strobe")
+    for name in ("baseline", "full", "exact"):
+        wide = run_variant(log, PRESETS[name])
+        narrow = run_variant(log, PRESETS[name], dtype=np.float32)
+        for key, values in wide.series.items():
+            got = narrow.series[key]
+            if key in ("tilt_err_deg", "heading_err_deg"):
+                assert got.dtype == np.float64  # from the float32 attitude, in float64
+                np.testing.assert_allclose(got, values, atol=1e-3)
+            else:
+                assert got.dtype == np.float32, key
+                np.testing.assert_array_equal(got, values.astype(np.float32))
+        np.testing.assert_array_equal(narrow.state.R, wide.state.R)
