@@ -34,9 +34,10 @@ class Settings(BaseSettings):
     estimator's default (``$DIZZY_VARIANTS_FILE``, else ~/.config/dizzy/variants.json)."""
     public_listing: bool = True
     """List logs their owners marked public in GET /api/logs (sample logs are always listed)."""
-    run_cache_mb: int = Field(192, ge=0)
-    """Byte budget of the in-memory LRU of run results (float32 copies, for plotting): 192 MB
-    holds the ~12 series each of 7 runs of a 1-hour 200 Hz log that the plots show."""
+    run_cache_mb: int = Field(128, ge=0)
+    """Byte budget of the in-memory LRU of run series (float32, for plotting). 128 MB holds
+    ~44 series of a 1-hour 200 Hz log (the plots of 3 variants); a miss recomputes that run
+    (~0.2 s). With the defaults a 1-hour log and 7 runs stay under 1 GB of RSS."""
     log_cache_mb: int = Field(256, ge=0)
     """Byte budget of the in-memory LRU of parsed logs (float64, the kernel's input)."""
     response_cache_mb: int = Field(64, ge=0)
