@@ -56,6 +56,12 @@ class CameraPose:
         """What a client's camera shows now."""
         return cls(_vec3(camera.position), _vec3(camera.look_at), _vec3(camera.up_direction))
 
+    def close_to(self, other: CameraPose, tol: float = 1e-6) -> bool:
+        """Same pose within ``tol`` (m) on every coordinate."""
+        mine = (*self.position, *self.look_at, *self.up_direction)
+        theirs = (*other.position, *other.look_at, *other.up_direction)
+        return all(abs(a - b) <= tol for a, b in zip(mine, theirs, strict=True))
+
     def apply(self, camera: viser.CameraHandle) -> None:
         """Move a client's camera here (up first: position and look_at keep it)."""
         camera.up_direction = self.up_direction

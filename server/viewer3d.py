@@ -80,6 +80,10 @@ class ViewerHub:
         # The dashboard embeds the view in a small iframe: viser's control panel starts
         # minimized (a bar the user can open) so it does not cover the boards.
         server.gui.main_panel.minimize()
+        # Plain lighting: no HDRI environment, no shadow maps. The boards read as well, and a
+        # browser without a GPU (software WebGL) draws a frame several times faster.
+        server.scene.configure_environment_map(None)
+        server.scene.configure_default_lights(enabled=True, cast_shadow=False)
         infra = server._websock_server  # the connection level: it sees each request's path
         infra.on_client_connect(self._on_connection)
         infra.on_client_disconnect(self._on_connection_closed)
@@ -237,13 +241,16 @@ class ViewerHub:
             client.scene.add_label("/expired", EXPIRED, position=(0.0, 0.0, 0.0))
             logger.info("viser client %d: unknown view token", client.client_id)
             return
-        view = build_client_scene(client, spec)
+        own_default = CameraPose.of_client(client.camera)  # the client's first message
+        view = build_client_scene(client, spec)  # ... which tells it the view's camera
         with self._lock:
             if token in self._views:
                 self._views[token][client.client_id] = view
 
         def camera_moved(camera: viser.CameraHandle) -> None:
             pose = CameraPose.of_client(camera)
+            if pose.close_to(own_default):
+                return  # a message sent before the client applied the view's camera
             with self._lock:
                 if self._scenes.get(token) is spec:
                     spec.camera = pose

@@ -347,6 +347,16 @@ def test_a_view_asks_for_its_camera_and_remembers_where_a_client_moved_it(
         got = [m for m in client.messages if m["type"].startswith("SetCamera")]
         if not any(m["type"] == "SetCameraLookAtMessage" for m in got):
             await client.read_until(lambda m: m["type"] == "SetCameraLookAtMessage")
+        # a message the client sent before it applied the view's camera (its own default
+        # again) does not become the view's camera
+        await client.ws.send(msgspec.msgpack.encode(CAMERA.as_serializable_dict()))
+        deadline = time.monotonic() + 5
+        while http.get(f"/api/scenes/{token}/clients").json()[0]["camera"]["position"] != [
+            0.0, -4.0, 2.0,
+        ]:  # fmt: skip
+            assert time.monotonic() < deadline, "the client's camera message was not read"
+            await asyncio.sleep(0.02)
+        assert http.get(f"/api/scenes/{token}/camera").json()["position"] == asked["position"]
         # the user orbits: the client reports its camera, which becomes the view's
         await client.ws.send(moved_camera((2.0, -5.0, 4.0)))
         deadline = time.monotonic() + 5
