@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import io
 import math
+import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
@@ -26,18 +29,39 @@ def open_sample(page, live_server, name: str = "strobe") -> None:  # noqa: ANN00
 
 
 def scene_token(page) -> str:  # noqa: ANN001
-    """The 3D view's scene, once created and shown by the iframe's viser client."""
+    """The 3D view's scene, once created (headless chromium draws WebGL in software, so the
+    view waits for the user's click first: click it)."""
+    page.wait_for_function(
+        "(() => { const v = window.__dizzy.view3d(); return v && (v.token ||"
+        " document.querySelector('[data-testid=viewer3d-load]:not([hidden])')); })()"
+    )
+    if not page.evaluate("window.__dizzy.view3d().armed"):
+        assert "software" in page.get_by_test_id("viewer3d-message").inner_text()
+        page.get_by_test_id("viewer3d-load").click()
     page.wait_for_function("(() => { const v = window.__dizzy.view3d(); return v && v.token; })()")
     return page.evaluate("window.__dizzy.view3d().token")
 
 
+def until(fn: Callable[[], Any], what: str, timeout_s: float = 20.0) -> Any:
+    """Poll a server-side condition (``page.wait_for_function`` does not await promises)."""
+    deadline = time.monotonic() + timeout_s
+    while not (value := fn()):
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.05)
+    return value
+
+
+def clients(page, live_server, token: str) -> list[dict]:  # noqa: ANN001
+    """What each viser client of the view shows, read back from the server's scene handles."""
+    return page.request.get(f"{live_server.url}/api/scenes/{token}/clients").json()
+
+
 def wait_client(page, live_server, token: str) -> list[dict]:  # noqa: ANN001
-    """Until the iframe's viser client has the view's boards; its read-back."""
-    url = f"{live_server.url}/api/scenes/{token}/clients"
-    page.wait_for_function(
-        f"fetch('{url}').then(r => r.json()).then(c => c.length > 0 && c[0].camera !== null)"
+    """Until the iframe's viser client has the view's boards and a camera; its read-back."""
+    return until(
+        lambda: [c for c in clients(page, live_server, token) if c["camera"] is not None],
+        "the 3D view's client",
     )
-    return page.request.get(url).json()
 
 
 def angle_between_deg(q1: list[float], q2: list[float]) -> float:
@@ -110,11 +134,13 @@ def test_3d_view_renders_and_follows_the_cursor(page, live_server, ready, shot) 
     page.wait_for_function("window.__dizzy.view3d().time.inFlight === false")
     info = page.evaluate("window.__dizzy.view3d()")
     assert info["wantedT"] > 30.0  # 70 % of the 50 s log
-    page.wait_for_function(
-        f"fetch('{live_server.url}/api/scenes/{token}/clients').then(r => r.json())"
-        f".then(c => Math.abs(c[0].t - {info['wantedT']}) < 1e-6)"
+    after = until(
+        lambda: next(
+            (c for c in clients(page, live_server, token) if abs(c["t"] - info["wantedT"]) < 1e-6),
+            None,
+        ),
+        "the boards at the cursor's time",
     )
-    after = page.request.get(f"{live_server.url}/api/scenes/{token}/clients").json()[0]
     assert after["t"] == pytest.approx(info["wantedT"])
     for key in ("truth", *(b["key"] for b in scene["bodies"] if b["kind"] == "variant")):
         assert angle_between_deg(before["wxyz"][key], after["wxyz"][key]) > 5.0, key
@@ -143,9 +169,12 @@ def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) 
     page.wait_for_function("window.__dizzy.playing() === false")
     cursor = page.evaluate("window.__dizzy.state().cursor")
     # the plots' cursor and the 3D view end at the same time
-    page.wait_for_function(
-        f"fetch('{live_server.url}/api/scenes/{token}').then(r => r.json())"
-        f".then(s => Math.abs(s.t - {cursor}) < 1e-6)"
+    until(
+        lambda: (
+            abs(page.request.get(f"{live_server.url}/api/scenes/{token}").json()["t"] - cursor)
+            < 1e-6
+        ),
+        "the 3D view at the paused cursor",
     )
     readout = page.get_by_test_id("readout-rmat_z").inner_text()
     assert f"t {cursor:.1f}"[:-1] in readout, (readout, cursor)
@@ -240,6 +269,12 @@ def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN
     link = page.get_by_test_id("share-url")
     link.wait_for(state="visible")
     url = link.input_value()
+    # Share read the camera again (orbit controls glide a little after the mouse is released):
+    # the link holds the camera the view shows now.
+    original = page.evaluate("window.__dizzy.state()")
+    camera = original["ui"]["camera"]
+    now = page.request.get(f"{live_server.url}/api/scenes/{token}/camera").json()
+    assert camera["position"] == pytest.approx(now["position"], abs=1e-3)
     fresh = browser.new_context(viewport={"width": 1280, "height": 720})
     try:
         other = fresh.new_page()
@@ -255,12 +290,14 @@ def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN
         # the new scene's client shows that camera
         token2 = scene_token(other)
         assert token2 != token
-        shown = wait_client(other, live_server, token2)[0]["camera"]
-        other.wait_for_function(
-            f"fetch('{live_server.url}/api/scenes/{token2}/clients').then(r => r.json())"
-            f".then(c => Math.abs(c[0].camera.position[0] - {camera['position'][0]}) < 1e-2)"
-        )
-        shown = other.request.get(f"{live_server.url}/api/scenes/{token2}/clients").json()[0]
+
+        def shows_camera() -> dict | None:
+            near = lambda a, b: max(abs(x - y) for x, y in zip(a, b, strict=True)) < 1e-2  # noqa: E731
+            return next((c for c in clients(other, live_server, token2)
+                         if c["camera"] and near(c["camera"]["position"], camera["position"])), None)  # fmt: skip
+
+        # (its first message may still carry viser's own default camera: wait for the echo)
+        shown = until(shows_camera, "the new client at the shared camera")
         assert shown["camera"]["position"] == pytest.approx(camera["position"], abs=1e-2)
         assert shown["camera"]["look_at"] == pytest.approx(camera["look_at"], abs=1e-2)
         # and the strobe the same numbers, measured with variant full over 34–39 s
@@ -273,3 +310,66 @@ def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN
         shot(other, "viewer3d-strobe-from-permalink")
     finally:
         fresh.close()
+
+
+def test_peer_estimators_in_the_dashboard(page, live_server, ready, shot) -> None:  # noqa: ANN001
+    presets = page.request.get(live_server.url + "/api/variants").json()["presets"]
+    kinds = {p["name"]: p.get("kind", "dcm") for p in presets}
+    if kinds.get("vqf") != "vqf":
+        pytest.skip("this server does not list peer estimators yet")
+    open_sample(page, live_server)
+    option = page.locator("[data-testid=add-preset] option[value=vqf]")
+    assert "peer" in option.inner_text()
+    page.get_by_test_id("add-preset").select_option("vqf")
+    page.get_by_test_id("add-variant").click()
+    page.get_by_test_id("strobe-toggle").check()
+    ready(page)
+    plots = {p["id"]: p for p in page.evaluate("window.__dizzy.plots()")}
+    # the attitude is drawn for every variant, the DCM's own series only for the DCM ones
+    assert "vqf r6" in plots["rmat_z"]["labels"]
+    assert plots["omega_i"]["labels"] and not any(
+        lb.startswith("vqf") for lb in plots["omega_i"]["labels"]
+    )
+    assert "vqf tilt err" in plots["tilt_err"]["labels"]
+    # the peer's own series get their panels; a DCM-only view leaves them out
+    assert plots["peer_bias"]["absent"] is None
+    assert plots["peer_bias"]["labels"] == ["vqf bias x", "vqf bias y", "vqf bias z"]
+    assert page.get_by_test_id("panel-peer_bias").is_visible()
+    assert page.get_by_test_id("panel-peer_flags").is_visible()
+    # metrics: a number or a dash for every cell, never stuck on "…"
+    page.wait_for_function(
+        "[...document.querySelectorAll('[data-testid=metrics-row][data-variant=vqf] td.num')]"
+        ".every(td => td.innerText !== '…')"
+    )
+    tilt = page.locator("[data-testid=metrics-row][data-variant=vqf] [data-metric=tilt_rmse_deg]")
+    assert float(tilt.inner_text()) >= 0
+    # the parameter form is the peer's own
+    page.locator("[data-testid=variant-row][data-variant=vqf]").get_by_test_id(
+        "edit-params"
+    ).click()
+    assert page.get_by_test_id("param-tau_acc_s").is_visible()
+    assert page.get_by_test_id("param-kp_rp").count() == 0
+    page.get_by_test_id("param-tau_acc_s").fill("1.5")
+    page.get_by_test_id("apply-params").click()
+    ready(page)
+    assert page.evaluate("window.__dizzy.state()")["variants"][2]["overrides"] == {"tau_acc_s": 1.5}
+    # 3D and strobe take the peer like any variant
+    scene_token(page)
+    page.wait_for_function("window.__dizzy.view3d().bodies.length === 4")
+    page.wait_for_function(
+        "(() => { const s = window.__dizzy.strobe(); return s.state === 'ok' && s.rows.length === 3; })()"
+    )
+    assert [r["name"] for r in page.evaluate("window.__dizzy.strobe()")["rows"]] == [
+        "baseline",
+        "full",
+        "vqf",
+    ]
+    wait_client(page, live_server, page.evaluate("window.__dizzy.view3d().token"))
+    shot(page, "compare-with-peer")
+
+    # back to DCM only: the peer panels are left out
+    page.locator("[data-testid=variant-row][data-variant=vqf]").get_by_test_id(
+        "remove-variant"
+    ).click()
+    ready(page)
+    assert page.get_by_test_id("panel-peer_bias").is_hidden()

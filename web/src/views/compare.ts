@@ -369,6 +369,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
         if (!ready || disposed) return;
         performance.mark("dizzy:all-plots-drawn");
         document.documentElement.dataset.plotsReady = "1";
+        viewer.start(); // the 3D page loads after the plots' first paint
       });
     }
     if (!now) delete document.documentElement.dataset.plotsReady;

@@ -6,6 +6,10 @@
  * coalesced by `latestSender` (one request in flight, one per frame at most, latest wins).
  * The camera lives in viser; this view reads it back (while the pointer is over the iframe,
  * when it leaves, and on demand) so permalinks can keep it.
+ *
+ * A browser that renders WebGL in software (no GPU: SwiftShader, llvmpipe; headless chromium)
+ * spends most of a core drawing viser's canvas, which slows the whole dashboard: there the
+ * view waits for a click ("Show the 3D view"), remembered in localStorage.
  */
 import type { Api } from "../api/client";
 import type { Camera, SceneInfo } from "../api/types";
@@ -40,6 +44,8 @@ export interface Viewer3dInfo {
   frameMs: number | null;
   time: LatestStats;
   message: string | null;
+  /** False while a software-WebGL browser waits for the user's click. */
+  armed: boolean;
 }
 
 export interface Viewer3dHandle {
@@ -47,6 +53,9 @@ export interface Viewer3dHandle {
   /** Show these runs of a log (recreates the scene only when the set changes). */
   setBodies(logId: string, bodies: Viewer3dBody[], t: number | null): void;
   setTime(t: number): void;
+  /** Load viser's page from now on (the comparison calls it once its plots are drawn, so the
+   *  iframe's page and WebGL start-up do not compete with the first paint). */
+  start(): void;
   /** Read the camera back from the server; reports it through `onCamera` when it moved. */
   syncCamera(): Promise<void>;
   info(): Viewer3dInfo;
@@ -54,6 +63,29 @@ export interface Viewer3dHandle {
 }
 
 const CAMERA_POLL_MS = 1000;
+const SOFTWARE_OK_KEY = "dizzy.3d.software-ok";
+
+/** What kind of WebGL this browser has ("none", "software" or "gpu"), probed once. */
+let glKind: "none" | "software" | "gpu" | null = null;
+export function webglKind(): "none" | "software" | "gpu" {
+  if (glKind) return glKind;
+  try {
+    const gl = document.createElement("canvas").getContext("webgl");
+    if (!gl) return (glKind = "none");
+    const ext = gl.getExtension("WEBGL_debug_renderer_info");
+    const renderer = String(ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
+    gl.getExtension("WEBGL_lose_context")?.loseContext();
+    glKind = isSoftwareRenderer(renderer) ? "software" : "gpu";
+  } catch {
+    glKind = "none";
+  }
+  return glKind;
+}
+
+export function isSoftwareRenderer(renderer: string): boolean {
+  return /swiftshader|llvmpipe|softpipe|software|basic render driver/i.test(renderer);
+}
+const START_FALLBACK_MS = 8000;
 
 export function toCameraState(c: Camera): CameraState {
   return { position: [...c.position], look_at: [...c.look_at], up_direction: c.up_direction ? [...c.up_direction] : [0, 0, 1] };
@@ -75,6 +107,8 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
     h("header", { class: "panel-head" }, h("h3", {}, "3D view"), note),
     message, frame);
   frame.hidden = true;
+  const loadBtn = h("button", { class: "primary", testid: "viewer3d-load", hidden: true, onclick: () => arm(true) }, "Show the 3D view");
+  el.insertBefore(loadBtn, frame);
 
   let scene: SceneInfo | null = null;
   let sig = "";
@@ -87,6 +121,9 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
   let msg: string | null = null;
   let poll: number | undefined;
   let disposed = false;
+  let started = false;
+  let want: { logId: string; bodies: Viewer3dBody[] } | null = null;
+  let armed = webglKind() === "gpu" || localStorage.getItem(SOFTWARE_OK_KEY) === "1";
 
   const sendTime = (t: number) => {
     const s = scene;
@@ -146,10 +183,30 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
     scenes++;
     known = created.camera ? toCameraState(created.camera) : null;
     shownT = created.t;
-    frame.src = api.sceneUrl(created);
+    if (started) frame.src = api.sceneUrl(created);
+    else window.setTimeout(() => handle.start(), START_FALLBACK_MS); // plots never drawn (an error)
     showMessage(null);
     renderNote();
     if (wantedT !== null && wantedT !== created.t) sender.push(wantedT);
+  };
+
+  /** Software WebGL: nothing is created until the user asks (then remembered). */
+  const arm = (byUser: boolean) => {
+    if (armed) return;
+    armed = true;
+    if (byUser) localStorage.setItem(SOFTWARE_OK_KEY, "1");
+    loadBtn.hidden = true;
+    if (want && want.bodies.length) {
+      const g = ++gen;
+      void create(g, want.logId, want.bodies, wantedT);
+    }
+  };
+  const showArmPrompt = () => {
+    const kind = webglKind();
+    showMessage(kind === "none"
+      ? "This browser has no WebGL: the 3D view cannot be drawn."
+      : "This browser draws WebGL in software (no GPU acceleration), which slows the whole dashboard while the 3D view is open.");
+    loadBtn.hidden = kind === "none";
   };
 
   const stopPoll = () => { window.clearInterval(poll); poll = undefined; };
@@ -165,7 +222,7 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
   };
   window.addEventListener("pagehide", onPageHide);
 
-  return {
+  const handle: Viewer3dHandle = {
     el,
     setBodies(logId, bodies, t) {
       const next = JSON.stringify([logId, bodies]);
@@ -175,6 +232,14 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
       sender.cancel();
       sender = latestSender(sendTime);
       if (t !== null) wantedT = t;
+      want = { logId, bodies };
+      if (!armed && bodies.length) {
+        const old = scene;
+        scene = null;
+        drop(old);
+        showArmPrompt();
+        return;
+      }
       if (!bodies.length) {
         const old = scene;
         scene = null;
@@ -190,11 +255,16 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
       wantedT = t;
       if (scene) sender.push(t);
     },
+    start() {
+      if (started || disposed) return;
+      started = true;
+      if (scene) frame.src = api.sceneUrl(scene);
+    },
     syncCamera,
     info: () => ({
       token: scene?.token ?? null, url: scene ? api.sceneUrl(scene) : null, scenes,
       bodies: scene?.bodies.map((b) => b.key) ?? [], wantedT, shownT, frameMs,
-      time: sender.stats(), message: msg,
+      time: sender.stats(), message: msg, armed,
     }),
     destroy() {
       disposed = true;
@@ -207,4 +277,5 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
       el.remove();
     },
   };
+  return handle;
 }
