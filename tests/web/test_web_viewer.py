@@ -176,6 +176,18 @@ def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) 
         ),
         "the 3D view at the paused cursor",
     )
+    # a keyboard step moves the boards too
+    page.locator("body").press(".")
+    page.wait_for_function(f"window.__dizzy.state().cursor > {cursor}")
+    stepped = page.evaluate("window.__dizzy.state().cursor")
+    until(
+        lambda: (
+            abs(page.request.get(f"{live_server.url}/api/scenes/{token}").json()["t"] - stepped)
+            < 1e-6
+        ),
+        "the 3D view at the stepped cursor",
+    )
+    cursor = stepped
     readout = page.get_by_test_id("readout-rmat_z").inner_text()
     assert f"t {cursor:.1f}"[:-1] in readout, (readout, cursor)
     assert "c=" in page.url or page.wait_for_function("location.hash.includes('c=')")
@@ -349,12 +361,19 @@ def test_peer_estimators_in_the_dashboard(page, live_server, ready, shot) -> Non
     ).click()
     assert page.get_by_test_id("param-tau_acc_s").is_visible()
     assert page.get_by_test_id("param-kp_rp").count() == 0
+    old_token = scene_token(page)
     page.get_by_test_id("param-tau_acc_s").fill("1.5")
     page.get_by_test_id("apply-params").click()
     ready(page)
     assert page.evaluate("window.__dizzy.state()")["variants"][2]["overrides"] == {"tau_acc_s": 1.5}
-    # 3D and strobe take the peer like any variant
+    # 3D and strobe take the peer like any variant; the changed run got a new scene, the old
+    # one was deleted
+    page.wait_for_function(f"window.__dizzy.view3d().token !== '{old_token}'")
     scene_token(page)
+    until(
+        lambda: page.request.get(f"{live_server.url}/api/scenes/{old_token}").status == 404,
+        "the old scene deleted",
+    )
     page.wait_for_function("window.__dizzy.view3d().bodies.length === 4")
     page.wait_for_function(
         "(() => { const s = window.__dizzy.strobe(); return s.state === 'ok' && s.rows.length === 3; })()"
