@@ -203,6 +203,16 @@ def main() -> None:
             print(
                 f"hover sweep: {s['moves']} cursor moves in {s['wall']:.2f} s -> {s['sent']} PUTs"
             )
+            token = page.evaluate("window.__dizzy.view3d().token")
+            rtt_py = []
+            for k in range(50):  # the server alone (one viser client attached), from Python
+                t0 = time.perf_counter()
+                http.put(f"/api/scenes/{token}/time", json={"t": 20.0 + 0.1 * k}).raise_for_status()
+                rtt_py.append(1000 * (time.perf_counter() - t0))
+            print(
+                f"PUT time from Python (no browser work): {pct(rtt_py, 50):.1f} ms median, "
+                f"{pct(rtt_py, 90):.1f} ms p90"
+            )
             ctx.close()
             browser.close()
 
