@@ -17,12 +17,12 @@ export interface Health {
 /** @schema PresetPublic */
 export interface Preset {
   name: string;
-  /** DCM preset or peer estimator; optional: servers before peers did not say (= "dcm"). */
-  kind?: VariantKind;
+  /** DCM preset or peer estimator. */
+  kind: VariantKind;
   description: string;
   params: Record<string, ParamValue>;
-  /** This entry's own parameter schema (peers differ); optional as `kind`. */
-  param_schema?: ParamSchema;
+  /** This entry's own parameter schema (the peers' differ from the DCM's). */
+  param_schema: ParamSchema;
   /** For a saved custom variant: the preset or peer it was derived from. */
   base?: string | null;
 }
@@ -120,10 +120,10 @@ export interface RunInfo {
   run_id: string;
   log_id: string;
   preset: string;
-  /** "dcm" or the peer; optional: servers before peers did not say. */
-  kind?: string;
-  /** The series this run serves at /series; optional as `kind` (then the DCM's). */
-  series?: string[];
+  /** "dcm" or the peer. */
+  kind: string;
+  /** The series this run serves at /series (the DCM's and the peers' differ). */
+  series: string[];
   overrides: Overrides;
   params: Record<string, ParamValue>;
   version: string;
