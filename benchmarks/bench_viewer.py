@@ -214,6 +214,19 @@ def main() -> None:
                 f"{pct(rtt_py, 90):.1f} ms p90"
             )
             ctx.close()
+            shot_ui = {"view3d": True, "strobe": True, "strobe_refs": "nesw"}
+            state = {"log_id": log["id"], "variants": variants[:1] + variants[-2:], "t0": 33.0,
+                     "t1": 39.5, "cursor": 35.2, "panels": [], "ui": shot_ui}  # fmt: skip
+            url = srv.url + http.post("/api/views", json={"state": state}).json()["url"]
+            ctx, page, _ = open_view(browser, url)
+            token = wait_scene_client(page, srv.url)
+            page.wait_for_function("window.__dizzy.strobe().state === 'ok'")
+            while abs(http.get(f"/api/scenes/{token}").json()["t"] - 35.2) > 1e-6:
+                time.sleep(0.05)
+            page.wait_for_timeout(500)  # viser paints the posed boards
+            page.screenshot(path=str(REPO / "docs" / "screenshot-3d-strobe.png"))
+            print("screenshot: docs/screenshot-3d-strobe.png")
+            ctx.close()
             browser.close()
 
 

@@ -76,8 +76,9 @@ def _vec3(v: npt.ArrayLike) -> Vec3:
 
 def default_camera(n_bodies: int) -> CameraPose:
     """South of the row of boards, raised, looking north at the middle: every board in view."""
-    d = max(3.2, 0.8 * SPACING_M * max(n_bodies, 1))
-    return CameraPose(position=(0.0, -0.85 * d, 0.45 * d), look_at=(0.0, 0.0, -0.1))
+    # The dashboard's iframe is wide (about 2.7:1): the row's width sets the distance.
+    d = max(2.6, 0.55 * SPACING_M * max(n_bodies, 1))
+    return CameraPose(position=(0.0, -0.88 * d, 0.48 * d), look_at=(0.0, 0.0, -0.1))
 
 
 def parse_color(color: str) -> Rgb:
