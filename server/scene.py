@@ -130,6 +130,7 @@ class SceneSpec:
         time_s: the current replay time (set by the dashboard).
         camera: the view's camera: new clients start there; the last camera any client of
             the view reported (so the dashboard can keep it in a permalink).
+        dark: draw the view's clients with viser's dark theme.
     """
 
     log_id: str
@@ -137,6 +138,7 @@ class SceneSpec:
     turntable: bool = False
     time_s: float = 0.0
     camera: CameraPose | None = None
+    dark: bool = False
 
     @property
     def truth(self) -> BodySpec | None:

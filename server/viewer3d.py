@@ -241,6 +241,8 @@ class ViewerHub:
             client.scene.add_label("/expired", EXPIRED, position=(0.0, 0.0, 0.0))
             logger.info("viser client %d: unknown view token", client.client_id)
             return
+        if spec.dark:  # this client only: other views keep their own theme
+            client.gui.configure_theme(dark_mode=True, show_logo=False, show_share_button=False)
         own_default = CameraPose.of_client(client.camera)  # the client's first message
         view = build_client_scene(client, spec)  # ... which tells it the view's camera
         with self._lock:

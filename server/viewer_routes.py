@@ -152,6 +152,8 @@ class SceneCreate(BaseModel):
     camera: CameraPublic | None = None
     """Initial camera of new clients (default: south of the boards, every board in view;
     ``ScenePublic.camera`` of the new scene says which)."""
+    dark: bool = False
+    """viser's dark theme for this view's clients (the dashboard passes its own theme)."""
 
 
 class BodyPublic(BaseModel):
@@ -241,7 +243,9 @@ def build_scene_spec(body: SceneCreate, data: ViewerData) -> SceneSpec:
         ))  # fmt: skip
     turntable = _is_bench_log(log) if body.turntable is None else body.turntable
     camera = body.camera.pose() if body.camera else default_camera(len(bodies))
-    spec = SceneSpec(log_id=body.log_id, bodies=bodies, turntable=turntable, camera=camera)
+    spec = SceneSpec(
+        log_id=body.log_id, bodies=bodies, turntable=turntable, camera=camera, dark=body.dark
+    )
     lo, hi = spec.t_range
     spec.time_s = lo if body.t is None else min(max(body.t, lo), hi)
     return spec

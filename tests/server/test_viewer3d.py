@@ -416,3 +416,26 @@ def test_camera_requests_are_checked(http: httpx.Client) -> None:
     assert moved.status_code == 200 and moved.json()["camera"]["position"] == [0, -3, 1]
     assert http.get("/api/scenes/nosuch/camera").status_code == 404
     assert http.get("/api/scenes/nosuch/clients").status_code == 404
+
+
+def test_a_dark_view_gets_visers_dark_theme_on_its_clients_only(
+    http: httpx.Client, base: str, app: FastAPI
+) -> None:
+    dark = create(http, "strobe:full", dark=True)
+    light = create(http, "strobe:full")
+
+    async def go() -> tuple[ViewerClient, ViewerClient]:
+        cd, cl = await asyncio.gather(
+            open_view(base, dark["token"]), open_view(base, light["token"])
+        )
+        await cd.ws.close()
+        await cl.ws.close()
+        return cd, cl
+
+    cd, cl = asyncio.run(go())
+
+    def themes(c: ViewerClient) -> list[bool]:
+        return [m["dark_mode"] for m in c.messages if m["type"] == "ThemeConfigurationMessage"]
+
+    assert themes(cd) and themes(cd)[-1] is True
+    assert True not in themes(cl)

@@ -175,6 +175,8 @@ export interface SceneCreate {
   turntable?: boolean | null;
   t?: number | null;
   camera?: Camera | null;
+  /** viser's dark theme (the dashboard's own theme). */
+  dark?: boolean;
 }
 
 /** @schema BodyPublic */

@@ -82,6 +82,12 @@ export function webglKind(): "none" | "software" | "gpu" {
   return glKind;
 }
 
+/** The dashboard's theme (the toggle, else the system's); the page is rebuilt when it flips. */
+function darkTheme(): boolean {
+  const set = document.documentElement.dataset.theme;
+  return set ? set === "dark" : window.matchMedia?.("(prefers-color-scheme: dark)").matches ?? false;
+}
+
 export function isSoftwareRenderer(renderer: string): boolean {
   return /swiftshader|llvmpipe|softpipe|software|basic render driver/i.test(renderer);
 }
@@ -172,7 +178,7 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
     try {
       created = await api.createScene({
         log_id: logId, run_ids: bodies.map((b) => b.runId), labels: bodies.map((b) => b.label),
-        colors: bodies.map((b) => b.color), t, camera: ctx.camera(),
+        colors: bodies.map((b) => b.color), t, camera: ctx.camera(), dark: darkTheme(),
       });
     } catch (err) {
       if (g === gen) showMessage(`The 3D view is not available: ${(err as Error).message}`);
