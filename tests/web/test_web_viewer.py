@@ -150,6 +150,15 @@ def test_3d_view_renders_and_follows_the_cursor(page, live_server, ready, shot) 
     assert info["time"]["pushed"] >= n_moves // 2
     shot(page, "viewer3d-compare")
 
+    # A scene the server forgot (restart, idle view dropped): the next time step makes a new one.
+    assert page.request.delete(f"{live_server.url}/api/scenes/{token}").status == 204
+    page.mouse.move(0, 0)
+    page.locator("body").press(".")
+    page.wait_for_function(
+        f"(() => {{ const v = window.__dizzy.view3d(); return v.token && v.token !== '{token}'; }})()"
+    )
+    wait_client(page, live_server, page.evaluate("window.__dizzy.view3d().token"))
+
 
 def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) -> None:  # noqa: ANN001
     open_sample(page, live_server)

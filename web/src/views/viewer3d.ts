@@ -11,7 +11,7 @@
  * spends most of a core drawing viser's canvas, which slows the whole dashboard: there the
  * view waits for a click ("Show the 3D view"), remembered in localStorage.
  */
-import type { Api } from "../api/client";
+import { ApiError, type Api } from "../api/client";
 import type { Camera, SceneInfo } from "../api/types";
 import { latestSender, type LatestSender, type LatestStats } from "../state/latest";
 import type { CameraState } from "../state/permalink";
@@ -138,7 +138,14 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
       if (scene === s) { shownT = r.t; frameMs = r.frame_ms; renderNote(); }
     });
   };
-  let sender: LatestSender<number> = latestSender(sendTime);
+  // A scene the server no longer knows (it restarted, or forgot an idle view): make a new one.
+  const onTimeError = (err: unknown) => {
+    if (!(err instanceof ApiError) || err.status !== 404 || !scene || !want || disposed) return;
+    scene = null;
+    void create(++gen, want.logId, want.bodies, wantedT);
+  };
+  const newSender = () => latestSender(sendTime, { onError: onTimeError });
+  let sender: LatestSender<number> = newSender();
 
   const renderNote = () => {
     const names = scene?.bodies.map((b) => b.label).join(", ") ?? "";
@@ -236,7 +243,7 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
       sig = next;
       const g = ++gen;
       sender.cancel();
-      sender = latestSender(sendTime);
+      sender = newSender();
       if (t !== null) wantedT = t;
       want = { logId, bodies };
       if (!armed && bodies.length) {
