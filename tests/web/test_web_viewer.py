@@ -163,17 +163,31 @@ def test_3d_view_renders_and_follows_the_cursor(page, live_server, ready, shot) 
 def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) -> None:  # noqa: ANN001
     open_sample(page, live_server)
     ready(page)
-    token = scene_token(page)
     page.evaluate("window.__dizzy.setWindow(10, 30)")
     page.get_by_test_id("play-speed").select_option("2")
     page.wait_for_function("window.__dizzy.state().ui.speed === 2")
     page.get_by_test_id("play").click()
     page.wait_for_function("window.__dizzy.playing() && window.__dizzy.state().cursor !== null")
-    c0, w0 = page.evaluate("[window.__dizzy.state().cursor, performance.now()]")
-    page.wait_for_function(f"window.__dizzy.state().cursor > {c0 + 2.0}")
-    c1, w1 = page.evaluate("[window.__dizzy.state().cursor, performance.now()]")
-    rate = (c1 - c0) / ((w1 - w0) / 1000)
-    assert 1.5 < rate < 2.6, rate  # ×2 real time, from the wall clock
+    # (frame time, cursor) at every frame for 1.5 s of wall time: the slope is the speed
+    samples = page.evaluate(
+        """async () => {
+          const frame = () => new Promise(r => requestAnimationFrame(r));
+          const out = []; const end = performance.now() + 1500;
+          while (performance.now() < end) { const now = await frame(); out.push([now, window.__dizzy.state().cursor]); }
+          return out;
+        }"""
+    )
+    wall_s, cursor_s = np.asarray(samples).T
+    rate = np.polyfit(wall_s / 1000.0, cursor_s, 1)[0]
+    assert rate == pytest.approx(2.0, rel=0.1), rate  # ×2 real time, from the wall clock
+    assert cursor_s[-1] > cursor_s[0] + 2.0
+    page.locator("body").press(" ")  # the same play, from the keyboard: pause
+    page.wait_for_function("window.__dizzy.playing() === false")
+    # with the 3D view open, play drives its boards too
+    token = scene_token(page)
+    wait_client(page, live_server, token)
+    page.get_by_test_id("play").click()
+    page.wait_for_function("window.__dizzy.view3d().time.sent > 1")
     page.locator("body").press(" ")  # the same play, from the keyboard: pause
     page.wait_for_function("window.__dizzy.playing() === false")
     cursor = page.evaluate("window.__dizzy.state().cursor")
