@@ -184,7 +184,8 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
       if (!playing || disposed) return;
       const w = visibleWindow();
       if (w) {
-        if (clock.rate !== view.get().ui.speed) clock.setSpeed(snapSpeed(view.get().ui.speed), now);
+        const speed = snapSpeed(view.get().ui.speed);
+        if (clock.rate !== speed) clock.setSpeed(speed, now); // changed while playing: no jump
         let next = clock.at(now);
         if (full && next >= full[1]) { next = full[1]; commit({ ...view.get(), cursor: next }); togglePlay(); return; }
         if (next > w[1]) { const span = w[1] - w[0]; setWindow(next - 0.02 * span, next + 0.98 * span); }
@@ -316,7 +317,6 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     viewer.el.hidden = !s.ui.view3d;
     strobe.el.hidden = !s.ui.strobe;
     viewsRow.hidden = !s.ui.view3d && !s.ui.strobe;
-    viewsRow.classList.toggle("both", s.ui.view3d && s.ui.strobe);
     if (!log) return;
     if (s.ui.view3d) {
       const bodies = readyVariants().map((v) => ({ runId: runIdOf(v)!, label: v.name, color: v.color }));
