@@ -211,8 +211,12 @@ def test_play_advances_the_cursor_at_the_chosen_speed(page, live_server, ready) 
         "the 3D view at the stepped cursor",
     )
     cursor = stepped
+    # and the plots' readout stands at the same time (the sample nearest the cursor)
+    page.wait_for_function(
+        "/^t \\d/.test(document.querySelector('[data-testid=readout-rmat_z]').innerText)"
+    )
     readout = page.get_by_test_id("readout-rmat_z").inner_text()
-    assert f"t {cursor:.1f}"[:-1] in readout, (readout, cursor)
+    assert float(readout.split()[1]) == pytest.approx(cursor, abs=0.1), (readout, cursor)
     assert "c=" in page.url or page.wait_for_function("location.hash.includes('c=')")
 
 

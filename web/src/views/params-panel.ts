@@ -64,11 +64,14 @@ export function uniqueName(base: string, used: string[]): string {
 export function createVariantPanel(ctx: VariantPanelContext): VariantPanel {
   const el = h("section", { class: "variants card", testid: "variant-panel" });
   let editing: number | null = null;
+  let toAdd: string | null = null;
 
   const render = () => {
     const variants = ctx.variants();
     const rows = variants.map((v, i) => variantRow(v, i));
-    const presetSel = h("select", { testid: "add-preset" }, ...presetOptions(ctx.info));
+    // Re-rendered whenever a run settles: keep the entry the user picked.
+    const presetSel = h("select", { testid: "add-preset", onchange: (e) => { toAdd = (e.target as HTMLSelectElement).value; } },
+      ...presetOptions(ctx.info, toAdd ?? undefined));
     const add = h("button", {
       class: "primary", testid: "add-variant",
       onclick: () => {
