@@ -136,15 +136,18 @@ export function createViewer3d(ctx: Viewer3dContext): Viewer3dHandle {
     if (!s) return Promise.resolve();
     return api.setSceneTime(s.token, t).then((r) => {
       if (scene === s) { shownT = r.t; frameMs = r.frame_ms; renderNote(); }
+    }, (err: unknown) => {
+      // The server no longer knows the current scene (it restarted, or forgot an idle view):
+      // make a new one for the same runs. (A 404 for a scene being replaced is expected.)
+      if (err instanceof ApiError && err.status === 404 && scene === s && want && !disposed) {
+        scene = null;
+        void create(++gen, want.logId, want.bodies, wantedT);
+        return;
+      }
+      throw err;
     });
   };
-  // A scene the server no longer knows (it restarted, or forgot an idle view): make a new one.
-  const onTimeError = (err: unknown) => {
-    if (!(err instanceof ApiError) || err.status !== 404 || !scene || !want || disposed) return;
-    scene = null;
-    void create(++gen, want.logId, want.bodies, wantedT);
-  };
-  const newSender = () => latestSender(sendTime, { onError: onTimeError });
+  const newSender = () => latestSender(sendTime);
   let sender: LatestSender<number> = newSender();
 
   const renderNote = () => {
