@@ -101,8 +101,10 @@ def add_frontend(app: FastAPI, dist: Path | None) -> None:
         del slug  # the dashboard reads it from the URL and calls GET /api/views/{slug}
         return FileResponse(index)
 
-    if (dist / "assets").is_dir():
-        app.mount("/assets", StaticFiles(directory=dist / "assets"), name="assets")
+    if (dist / "assets").is_dir():  # the page names them relatively: ./assets from /s/{slug} too
+        assets = StaticFiles(directory=dist / "assets")
+        app.mount("/assets", assets, name="assets")
+        app.mount("/s/assets", assets, name="permalink-assets")
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:

@@ -48,22 +48,41 @@ def ensure_web_dist() -> Path:
     return dist
 
 
+def behind_prefix(app, prefix: str):  # noqa: ANN001, ANN201 - ASGI apps
+    """``app`` served under ``prefix`` (e.g. ``/dizzy``), the prefix stripped before the app
+    sees the path, as a reverse proxy does; anything else is a 404 (nothing at the root)."""
+    from contextlib import asynccontextmanager
+
+    from starlette.applications import Starlette
+    from starlette.routing import Mount
+
+    @asynccontextmanager
+    async def lifespan(_):  # noqa: ANN001, ANN202 - the mounted app's own lifespan
+        async with app.router.lifespan_context(app):
+            yield
+
+    return Starlette(routes=[Mount(prefix, app=app)], lifespan=lifespan)
+
+
 class LiveServer:
     """uvicorn serving ``create_app(settings)`` on an already-bound loopback socket."""
 
-    def __init__(self, data_dir: Path, dist: Path) -> None:
+    def __init__(self, data_dir: Path, dist: Path, *, prefix: str = "") -> None:
         import uvicorn
 
         from server.app import create_app
         from server.config import Settings
 
         settings = Settings(data_dir=data_dir, sample_logs_dir=SAMPLE_LOGS, web_dist=dist)
+        app = create_app(settings)
+        if prefix:  # as a reverse proxy serving the app under a path prefix would
+            app = behind_prefix(app, prefix)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         self.sock.bind(("127.0.0.1", 0))
         self.port = self.sock.getsockname()[1]
         self.url = f"http://127.0.0.1:{self.port}"
-        config = uvicorn.Config(create_app(settings), log_level="warning", lifespan="on")
+        config = uvicorn.Config(app, log_level="warning", lifespan="on")
         self.server = uvicorn.Server(config)
         self.thread = threading.Thread(
             target=self.server.run, kwargs={"sockets": [self.sock]}, daemon=True

@@ -11,7 +11,9 @@ import { mount as mountLibrary } from "./views/upload";
 import { mount as mountCompare, type CompareHook } from "./views/compare";
 import { h } from "./views/dom";
 
-const api = new Api(appBase(location.pathname));
+const BASE = appBase(location.pathname); // "" at the server's root, "/prefix" behind a proxy
+const ROOT = `${BASE}/`;
+const api = new Api(BASE);
 const app = document.getElementById("app")!;
 
 // ---- theme --------------------------------------------------------------------------
@@ -42,7 +44,7 @@ const versionEl = h("span", { class: "small muted", testid: "server-version" });
 const main = h("main", { class: "main" });
 app.replaceChildren(
   h("header", { class: "topbar" },
-    h("a", { href: "/", class: "brand", onclick: (e: Event) => { e.preventDefault(); goLibrary(); } }, "Dizzy"),
+    h("a", { href: ROOT, class: "brand", onclick: (e: Event) => { e.preventDefault(); goLibrary(); } }, "Dizzy"),
     h("span", { class: "muted small tagline" }, "replay IMU logs through MatrixPilot DCM variants"),
     h("span", { class: "spacer" }), busyBadge, versionEl, themeBtn),
   banner, noticeBar, main);
@@ -85,19 +87,19 @@ function defaultVariants(): ViewState["variants"] {
 
 function openLog(log: LogInfo): void {
   banner.hidden = true;
-  commit({ ...emptyState(), log_id: log.id, variants: defaultVariants() }, { push: true, path: "/" });
+  commit({ ...emptyState(), log_id: log.id, variants: defaultVariants() }, { push: true, path: ROOT });
   show("compare");
 }
 
 function goLibrary(): void {
-  if (location.pathname !== "/" || location.hash) history.pushState(null, "", "/");
+  if (location.pathname !== ROOT || location.hash) history.pushState(null, "", ROOT);
   banner.hidden = true;
   view.set(emptyState());
   show("library");
 }
 
 async function route(): Promise<void> {
-  const slug = /^\/s\/([^/]+)\/?$/.exec(location.pathname)?.[1];
+  const slug = /\/s\/([^/]+)\/?$/.exec(location.pathname.slice(BASE.length))?.[1];
   const fromHash = location.hash.length > 1 ? stateFromHash() : null;
   if (slug && !fromHash?.state.log_id) {
     try {

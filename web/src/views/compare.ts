@@ -596,7 +596,7 @@ export function mount(root: HTMLElement, ctx: CompareContext): { unmount: () => 
     try {
       if (view.get().ui.view3d) await viewer.syncCamera(); // the camera the user left the 3D view at
       const res = await withBusy(api.createView(toRecord(view.get())));
-      const url = new URL(res.url, location.origin).href;
+      const url = new URL(api.url(res.url), location.origin).href; // res.url is "/s/<slug>"
       shareOut.hidden = false;
       shareOut.value = url;
       shareOut.select();
