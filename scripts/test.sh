@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # One command: install everything (chromium included) and run the whole test suite:
-# lint, type checks of the web code, web unit tests, and every pytest test (slow and browser too).
+# lint and format check, type checks of the web code, web unit tests, and every pytest test (slow and browser too).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install.sh --browser
 uv run --frozen ruff check .
+uv run --frozen ruff format --check .
 if [ -f web/package.json ]; then
   (cd web && npm run --silent check)
 fi

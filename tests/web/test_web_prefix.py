@@ -46,9 +46,10 @@ def test_everything_works_under_a_path_prefix(page, browser, prefixed, ready, sh
         other = fresh.new_page()
         other.goto(url)
         ready(other)
-        assert other.evaluate("window.__dizzy.state()")["log_id"] == page.evaluate(
-            "window.__dizzy.state()"
-        )["log_id"]
+        assert (
+            other.evaluate("window.__dizzy.state()")["log_id"]
+            == page.evaluate("window.__dizzy.state()")["log_id"]
+        )
         token = scene_token(other)
         src = other.get_by_test_id("viewer3d-frame").get_attribute("src") or ""
         assert src.startswith(f"{PREFIX}/viser/{token}"), src
