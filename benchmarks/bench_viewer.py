@@ -17,47 +17,17 @@ Needs web/dist (npm run build) and /usr/bin/chromium.
 from __future__ import annotations
 
 import argparse
-import socket
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 import httpx
 import numpy as np
-import uvicorn
+from live_server import CHROMIUM, CHROMIUM_ARGS, REPO, Server
 from playwright.sync_api import sync_playwright
 
-from server.app import create_app
-from server.config import Settings
-
-REPO = Path(__file__).resolve().parents[1]
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
 PRESETS = ["baseline", "dizzy_proof", "boosted", "autocal", "tan_boost", "full", "exact"]
 PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b"]
-
-
-class Server:
-    def __init__(self, data_dir: Path) -> None:
-        settings = Settings(data_dir=data_dir, sample_logs_dir=None, web_dist=REPO / "web" / "dist")
-        self.sock = socket.socket()
-        self.sock.bind(("127.0.0.1", 0))
-        self.url = f"http://127.0.0.1:{self.sock.getsockname()[1]}"
-        self.server = uvicorn.Server(uvicorn.Config(create_app(settings), log_level="warning"))
-        self.thread = threading.Thread(
-            target=self.server.run, kwargs={"sockets": [self.sock]}, daemon=True
-        )
-
-    def __enter__(self) -> Server:
-        self.thread.start()
-        while not self.server.started:
-            time.sleep(0.05)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.server.should_exit = True
-        self.thread.join(timeout=10)
 
 
 def open_view(browser, url: str):  # noqa: ANN001, ANN201
@@ -158,9 +128,7 @@ def main() -> None:
             return srv.url + http.post("/api/views", json={"state": state}).json()["url"]
 
         with sync_playwright() as p:
-            browser = p.chromium.launch(
-                executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS, headless=True
-            )
+            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
             off = [open_view(browser, link(False)) for _ in range(3)]
             for ctx, _, _ in off[:-1]:
                 ctx.close()

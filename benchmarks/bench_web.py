@@ -12,29 +12,15 @@ Needs web/dist (npm run build) and /usr/bin/chromium.
 from __future__ import annotations
 
 import argparse
-import socket
 import tempfile
-import threading
 import time
 from pathlib import Path
 
 import httpx
 import numpy as np
-import uvicorn
+from live_server import CHROMIUM, CHROMIUM_ARGS, REPO, Server
 from playwright.sync_api import sync_playwright
 
-from server.app import create_app
-from server.config import Settings
-
-REPO = Path(__file__).resolve().parents[1]
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
 VARIANTS = [
     {"name": "baseline", "preset": "baseline", "overrides": {}, "color": "#1f77b4"},
     {"name": "boosted", "preset": "boosted", "overrides": {}, "color": "#d62728"},
@@ -62,28 +48,6 @@ def write_hour_log(path: Path, rate_hz: float = 200.0, duration_s: float = 3600.
         fh.write("t,gx,gy,gz,ax,ay,az,mx,my,mz\n")
         np.savetxt(fh, cols, fmt=["%.5f"] + ["%.6g"] * 9, delimiter=",")
     return n
-
-
-class Server:
-    def __init__(self, data_dir: Path) -> None:
-        settings = Settings(data_dir=data_dir, sample_logs_dir=None, web_dist=REPO / "web" / "dist")
-        self.sock = socket.socket()
-        self.sock.bind(("127.0.0.1", 0))
-        self.url = f"http://127.0.0.1:{self.sock.getsockname()[1]}"
-        self.server = uvicorn.Server(uvicorn.Config(create_app(settings), log_level="warning"))
-        self.thread = threading.Thread(
-            target=self.server.run, kwargs={"sockets": [self.sock]}, daemon=True
-        )
-
-    def __enter__(self) -> Server:
-        self.thread.start()
-        while not self.server.started:
-            time.sleep(0.05)
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.server.should_exit = True
-        self.thread.join(timeout=10)
 
 
 def time_open(browser, url: str, shot: Path | None = None, pan: bool = False) -> float:  # noqa: ANN001
@@ -155,7 +119,7 @@ def main() -> None:
             url = srv.url + view.json()["url"]
             with sync_playwright() as p:
                 browser = p.chromium.launch(
-                    executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS, headless=True
+                    executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True
                 )
                 cold = time_open(browser, url)
                 print(f"permalink -> all plots drawn, cold (4 runs computed): {cold:.2f} s")
