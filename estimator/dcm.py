@@ -22,7 +22,8 @@ FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover - numba
-    """Fill Rm (9,) with the attitude at time ``tau``, linearly interpolated in the ring.
+    """Fill Rm[0:6] with rows X and Y of the attitude at time ``tau`` (all the heading error
+    needs), linearly interpolated in the ring.
 
     The ring holds ``count`` entries, oldest at ``head - count + 1``; a binary search over
     their age finds the last entry at or before ``tau`` (O(log n) even at 1 kHz with mag
@@ -32,7 +33,7 @@ def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover 
     oldest = head - count + 1
     lo, hi = 0, count - 1  # indices by age; find the last i with t(i) <= tau
     if hist_t[oldest % m] > tau:
-        for q in range(9):  # older than the history: the oldest attitude known
+        for q in range(6):  # older than the history: the oldest attitude known
             Rm[q] = hist_R[oldest % m, q]
         return
     while lo < hi:
@@ -43,13 +44,13 @@ def _lagged_attitude(hist_t, hist_R, head, count, tau, Rm):  # pragma: no cover 
             hi = mid - 1
     j0 = (oldest + lo) % m
     if lo == count - 1:
-        for q in range(9):
+        for q in range(6):
             Rm[q] = hist_R[j0, q]
         return
     j1 = (oldest + lo + 1) % m
     t_lo, t_hi = hist_t[j0], hist_t[j1]
     w = (tau - t_lo) / (t_hi - t_lo) if t_hi > t_lo else 1.0
-    for q in range(9):
+    for q in range(6):
         Rm[q] = hist_R[j0, q] + w * (hist_R[j1, q] - hist_R[j0, q])
 
 
@@ -64,7 +65,8 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
         mag_new: (N,) uint8, 1 where ``mag`` holds a new reading.
         consts, flags: see ``estimator.setup``.
         R: (9,) row-major body->earth; w_i, w_p, gain, e_yaw: (3,); misc: (4,) see setup.
-        hist_t: (M,), hist_R: (M, 9): ring buffer of past attitudes for latency compensation.
+        hist_t: (M,), hist_R: (M, 6): ring buffer of past attitudes (rows X and Y, what the
+            heading error reads) for latency compensation.
         out: (26, N) per-sample outputs, rows as in ``setup.OUT_NAMES``.
     """
     kp_rp, ki_rp, kp_yaw, ki_yaw = consts[0], consts[1], consts[2], consts[3]
@@ -161,7 +163,6 @@ def dcm_kernel(  # noqa: C901 - the per-sample loop is one unit on purpose
             hist_t[head] = t[k]
             hist_R[head, 0], hist_R[head, 1], hist_R[head, 2] = r0, r1, r2
             hist_R[head, 3], hist_R[head, 4], hist_R[head, 5] = r3, r4, r5
-            hist_R[head, 6], hist_R[head, 7], hist_R[head, 8] = r6, r7, r8
         # 5. roll-pitch error: g_b x R[2,:], g_b = -accel (g); R[2,:] = sz·az, so the
         #    cross product with az runs beside sz (shorter chain), scaled after
         bx, by, bz = -accel[k, 0], -accel[k, 1], -accel[k, 2]

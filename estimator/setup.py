@@ -64,7 +64,8 @@ class DcmState:
         gain: (3,) gyro gains.
         e_yaw: (3,) held magnetometer yaw error (body axes).
         misc: (4,) last sample time (s), started flag, ring head, ring count.
-        hist_t, hist_R: (M,), (M, 9) ring of recent attitudes for latency compensation.
+        hist_t, hist_R: (M,), (M, 6) ring of recent attitudes (rows X and Y) for latency
+            compensation.
     """
 
     R: FloatArray
@@ -120,5 +121,5 @@ def initial_state(R0: FloatArray, params: DcmParams, t: FloatArray) -> DcmState:
         e_yaw=np.zeros(3),
         misc=np.zeros(4),
         hist_t=np.full(m, -np.inf),
-        hist_R=np.tile(np.ascontiguousarray(R0, dtype=np.float64).reshape(9), (m, 1)),
+        hist_R=np.tile(np.ascontiguousarray(R0, dtype=np.float64).reshape(9)[:6], (m, 1)),
     )
