@@ -5,12 +5,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! command -v uv >/dev/null 2>&1; then
-  python3 -m pip install --quiet --disable-pip-version-check "uv==0.13.14"
+if command -v uv >/dev/null 2>&1; then
+  UV=(uv)
+else  # from PyPI; a Debian system Python (PEP 668) takes it only as a --user install
+  PIP=(python3 -m pip install --quiet --disable-pip-version-check "uv==0.13.14")
+  "${PIP[@]}" 2>/dev/null || "${PIP[@]}" --user --break-system-packages
+  UV=(python3 -m uv)  # works whether or not pip's script folder is on PATH
 fi
 # --compile-bytecode: every process (server, parser children, test workers) imports from .pyc,
 # also where PYTHONDONTWRITEBYTECODE is set (pandas alone compiles for ~1 s otherwise)
-uv sync --frozen --quiet --compile-bytecode
+"${UV[@]}" sync --frozen --quiet --compile-bytecode
 
 if [ -f web/package.json ]; then
   (cd web && npm ci --no-audit --no-fund --loglevel=error && npm run --silent build)

@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install.sh
-exec uv run --frozen dizzy serve --data-dir .dizzy-data "$@"
+exec .venv/bin/dizzy serve --data-dir .dizzy-data "$@"

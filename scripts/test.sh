@@ -4,9 +4,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install.sh --browser
-uv run --frozen ruff check .
-uv run --frozen ruff format --check .
+.venv/bin/ruff check .
+.venv/bin/ruff format --check .
 if [ -f web/package.json ]; then
   (cd web && npm run --silent check)
 fi
-uv run --frozen pytest -m "" -n 2 "$@"
+.venv/bin/pytest -m "" -n 2 "$@"
