@@ -146,19 +146,14 @@ class Engine:
         )  # key: (run_id, series name)
         self.responses: ByteLRU[bytes] = ByteLRU(settings.response_cache_mb * mb, len)
         self._run_slots = threading.BoundedSemaphore(settings.max_concurrent_runs)
-        self._log_locks: dict[str, threading.Lock] = {}  # one load per log at a time
-        self._log_locks_guard = threading.Lock()
+        self._load_lock = threading.Lock()  # a log is read (and prepared) once, not per run
         self._run_logs: dict[str, str] = {}  # run id -> log id, of runs with cached series
-
-    def _log_lock(self, log_id: str) -> threading.Lock:
-        with self._log_locks_guard:
-            return self._log_locks.setdefault(log_id, threading.Lock())
 
     def _loaded(self, log_id: str) -> LoadedLog:
         loaded = self.logs.get(log_id)
         if loaded is not None:
             return loaded
-        with self._log_lock(log_id):  # two runs of a new log read it once, not twice
+        with self._load_lock:  # two runs of a new log read it once, not twice
             loaded = self.logs.get(log_id)
             if loaded is None:
                 loaded = LoadedLog(self.store.read_log(log_id))
@@ -171,15 +166,13 @@ class Engine:
     def _inputs(self, log_id: str) -> tuple[ImuLog, KernelInputs]:
         loaded = self._loaded(log_id)
         if loaded.inputs is None:
-            with self._log_lock(log_id):
+            with self._load_lock:
                 if loaded.inputs is None:  # NotReplayableError if no gyro
                     loaded.inputs = KernelInputs.from_log(loaded.log)
                     self.logs.put(log_id, loaded)  # re-account its size
         return loaded.log, loaded.inputs
 
     def forget_log(self, log_id: str) -> None:
-        with self._log_locks_guard:
-            self._log_locks.pop(log_id, None)
         self.logs.drop(lambda k: k == log_id)
         run_ids = self._run_ids_of(log_id)
         self.runs.drop(lambda k: k[0] in run_ids)
@@ -213,7 +206,7 @@ class Engine:
             return known, True
         if not req.log.replayable:
             self.load_log(req.log.id).require_replayable()  # raises NotReplayableError
-        with self._run_slots:  # the full-precision result lives inside the slot only
+        with self._run_slots:  # the run's whole result lives inside the slot only
             result = self._replay(req.log.id, req.spec, req.init)
             metrics = compute_metrics(self.load_log(req.log.id), result.series).to_dict()
             metrics = finite_or_none(metrics)

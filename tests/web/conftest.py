@@ -13,6 +13,7 @@ import subprocess
 import threading
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -155,3 +156,24 @@ def wait_ready(pg, timeout_ms: int = 30_000) -> None:  # noqa: ANN001
 @pytest.fixture
 def ready():  # noqa: ANN201
     return wait_ready
+
+
+def share(pg) -> str:  # noqa: ANN001
+    """Press Share and return the link the page offers."""
+    pg.get_by_test_id("share").click()
+    link = pg.get_by_test_id("share-url")
+    link.wait_for(state="visible")
+    return link.input_value()
+
+
+@contextmanager
+def fresh_page(browser, url: str) -> Iterator[object]:  # noqa: ANN001
+    """``url`` opened in a new browser context (a colleague's browser) once its plots are drawn."""
+    ctx = browser.new_context(viewport={"width": 1280, "height": 720})
+    try:
+        pg = ctx.new_page()
+        pg.goto(url)
+        wait_ready(pg)
+        yield pg
+    finally:
+        ctx.close()

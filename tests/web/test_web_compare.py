@@ -8,6 +8,8 @@ from urllib.parse import urlencode
 
 import pytest
 
+from tests.web.conftest import fresh_page, share
+
 pytestmark = pytest.mark.browser
 
 
@@ -192,17 +194,10 @@ def test_share_link_reproduces_view(page, browser, live_server, ready, shot) -> 
     page.get_by_test_id("rmax-toggle").check()
     ready(page)
     original = page.evaluate("window.__dizzy.state()")
-    page.get_by_test_id("share").click()
-    link = page.get_by_test_id("share-url")
-    link.wait_for(state="visible")
-    url = link.input_value()
+    url = share(page)
     assert "/s/" in url
 
-    fresh = browser.new_context(viewport={"width": 1280, "height": 720})
-    try:
-        other = fresh.new_page()
-        other.goto(url)
-        ready(other)
+    with fresh_page(browser, url) as other:
         shared = other.evaluate("window.__dizzy.state()")
         assert shared["log_id"] == original["log_id"]
         assert shared["variants"] == original["variants"]
@@ -218,8 +213,6 @@ def test_share_link_reproduces_view(page, browser, live_server, ready, shot) -> 
         other.reload()
         ready(other)
         assert other.evaluate("window.__dizzy.state()")["variants"] == original["variants"]
-    finally:
-        fresh.close()
 
 
 def test_bad_permalink_values_are_dropped_with_a_notice(page, live_server, ready) -> None:  # noqa: ANN001

@@ -7,7 +7,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.web.conftest import LiveServer, ensure_web_dist
+from tests.web.conftest import LiveServer, ensure_web_dist, fresh_page, share
 from tests.web.test_web_viewer import scene_token, until
 
 pytestmark = pytest.mark.browser
@@ -35,17 +35,10 @@ def test_everything_works_under_a_path_prefix(page, browser, prefixed, ready, sh
     outside = [u for u in requests if not u.startswith(base + "/")]
     assert not outside, outside  # every asset and API call went through the prefix
 
-    page.get_by_test_id("share").click()
-    link = page.get_by_test_id("share-url")
-    link.wait_for(state="visible")
-    url = link.input_value()
+    url = share(page)
     assert url.startswith(base + "/s/"), url
 
-    fresh = browser.new_context(viewport={"width": 1280, "height": 720})
-    try:
-        other = fresh.new_page()
-        other.goto(url)
-        ready(other)
+    with fresh_page(browser, url) as other:
         assert (
             other.evaluate("window.__dizzy.state()")["log_id"]
             == page.evaluate("window.__dizzy.state()")["log_id"]
@@ -58,8 +51,6 @@ def test_everything_works_under_a_path_prefix(page, browser, prefixed, ready, sh
             "the 3D view's client through the prefix",
         )
         shot(other, "prefix-permalink-3d")
-    finally:
-        fresh.close()
 
     page.get_by_test_id("back-library").click()
     page.wait_for_function(f"location.pathname === '{PREFIX}/'")

@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+from tests.web.conftest import fresh_page, share
+
 pytestmark = pytest.mark.browser
 
 OMEGA_LATENCY_DEG = 468.0 * 0.085  # 39.8°: 78 RPM, 85 ms uncompensated magnetometer latency
@@ -304,21 +306,14 @@ def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN
     original = page.evaluate("window.__dizzy.state()")
     assert original["ui"]["strobe_ref"] == "v:full" and original["ui"]["strobe_refs"] == "nesw"
 
-    page.get_by_test_id("share").click()
-    link = page.get_by_test_id("share-url")
-    link.wait_for(state="visible")
-    url = link.input_value()
+    url = share(page)
     # Share read the camera again (orbit controls glide a little after the mouse is released):
     # the link holds the camera the view shows now.
     original = page.evaluate("window.__dizzy.state()")
     camera = original["ui"]["camera"]
     now = page.request.get(f"{live_server.url}/api/scenes/{token}/camera").json()
     assert camera["position"] == pytest.approx(now["position"], abs=1e-3)
-    fresh = browser.new_context(viewport={"width": 1280, "height": 720})
-    try:
-        other = fresh.new_page()
-        other.goto(url)
-        ready(other)
+    with fresh_page(browser, url) as other:
         shared = other.evaluate("window.__dizzy.state()")
         for key in ("strobe", "strobe_refs", "strobe_ref", "strobe_win", "view3d", "speed"):
             assert shared["ui"][key] == original["ui"][key], key
@@ -347,8 +342,6 @@ def test_a_permalink_reproduces_the_camera_and_the_strobe_settings(  # noqa: ANN
         assert s["query"]["refsDeg"] == [0, 90, 180, 270]
         assert other.get_by_test_id("strobe-reference").input_value() == "v:full"
         shot(other, "viewer3d-strobe-from-permalink")
-    finally:
-        fresh.close()
 
 
 def test_peer_estimators_in_the_dashboard(page, live_server, ready, shot) -> None:  # noqa: ANN001
